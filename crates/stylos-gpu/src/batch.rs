@@ -1,0 +1,177 @@
+use wgpu::util::DeviceExt;
+
+use crate::{
+    context::GpuContext,
+    error::Result,
+    grid::Grid,
+    kernels::Kernel,
+    profile::{BatchQueries, KernelTiming},
+    tensor::Tensor,
+};
+
+/// Many dispatches recorded into one command buffer and submitted together.
+pub struct Batch<'a> {
+    ctx: &'a GpuContext,
+    encoder: wgpu::CommandEncoder,
+    queries: Option<BatchQueries>,
+    dispatches: usize,
+}
+
+/// Uniform blocks are bound whole; round them to 16 bytes as uniform layout rules expect.
+fn padded_params(params: &[u8]) -> Vec<u8> {
+    let mut v = params.to_vec();
+    v.resize(params.len().div_ceil(16).max(1) * 16, 0);
+    v
+}
+
+impl<'a> Batch<'a> {
+    pub fn new(ctx: &'a GpuContext) -> Self {
+        let encoder = ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("batch"),
+            });
+        let profiling = ctx
+            .profiler
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .is_some();
+        let queries = profiling.then(|| BatchQueries::new(&ctx.device));
+        Self {
+            ctx,
+            encoder,
+            queries,
+            dispatches: 0,
+        }
+    }
+
+    pub fn ctx(&self) -> &'a GpuContext {
+        self.ctx
+    }
+
+    /// Records one dispatch: `params` at binding 0 (a uniform block), `tensors` at 1, 2, ...
+    pub fn dispatch(
+        &mut self,
+        kernel: &Kernel,
+        params: &[u8],
+        tensors: &[&Tensor],
+        grid: Grid,
+    ) -> Result<()> {
+        let buffers: Vec<&wgpu::Buffer> = tensors.iter().map(|t| t.buffer()).collect();
+        self.dispatch_buffers(kernel, params, &buffers, grid)
+    }
+
+    /// As [`Batch::dispatch`], with plain buffers.
+    pub fn dispatch_buffers(
+        &mut self,
+        kernel: &Kernel,
+        params: &[u8],
+        buffers: &[&wgpu::Buffer],
+        grid: Grid,
+    ) -> Result<()> {
+        let device = &self.ctx.device;
+        let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("params"),
+            contents: &padded_params(params),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let mut entries = vec![wgpu::BindGroupEntry {
+            binding: 0,
+            resource: uniform.as_entire_binding(),
+        }];
+        for (i, b) in buffers.iter().enumerate() {
+            entries.push(wgpu::BindGroupEntry {
+                binding: i as u32 + 1,
+                resource: b.as_entire_binding(),
+            });
+        }
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some(&kernel.label),
+            layout: &kernel.layout,
+            entries: &entries,
+        });
+        let timestamp_writes = match &mut self.queries {
+            Some(q) if (q.labels.len() as u32) < q.capacity => {
+                let i = q.labels.len() as u32;
+                q.labels.push(kernel.label.clone());
+                Some(wgpu::ComputePassTimestampWrites {
+                    query_set: &q.set,
+                    beginning_of_pass_write_index: Some(2 * i),
+                    end_of_pass_write_index: Some(2 * i + 1),
+                })
+            }
+            _ => None,
+        };
+        let mut pass = self
+            .encoder
+            .begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some(&kernel.label),
+                timestamp_writes,
+            });
+        pass.set_pipeline(&kernel.pipeline);
+        pass.set_bind_group(0, &bind_group, &[]);
+        let [x, y, z] = grid.0;
+        pass.dispatch_workgroups(x, y, z);
+        drop(pass);
+        self.dispatches += 1;
+        Ok(())
+    }
+
+    /// Copies `src` into `dst` (whole buffers of equal size, or the smaller one).
+    pub fn copy(&mut self, src: &Tensor, dst: &Tensor) {
+        let size = src.buffer().size().min(dst.buffer().size());
+        self.encoder
+            .copy_buffer_to_buffer(src.buffer(), 0, dst.buffer(), 0, size);
+    }
+
+    /// Number of dispatches recorded so far.
+    pub fn len(&self) -> usize {
+        self.dispatches
+    }
+    pub fn is_empty(&self) -> bool {
+        self.dispatches == 0
+    }
+
+    /// Submits everything recorded. Does not wait, except to collect timings when profiling.
+    pub fn submit(self) -> Result<()> {
+        let Batch {
+            ctx,
+            mut encoder,
+            queries,
+            ..
+        } = self;
+        let Some(q) = queries.filter(|q| !q.labels.is_empty()) else {
+            ctx.queue.submit([encoder.finish()]);
+            return Ok(());
+        };
+        let n = q.labels.len() as u32 * 2;
+        let bytes = n as u64 * 8;
+        let resolve = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("timestamps"),
+            size: bytes,
+            usage: wgpu::BufferUsages::QUERY_RESOLVE
+                | wgpu::BufferUsages::COPY_SRC
+                | wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
+        encoder.resolve_query_set(&q.set, 0..n, &resolve, 0);
+        ctx.queue.submit([encoder.finish()]);
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            let t = Tensor::from_raw_buffer(resolve, &[n as usize], crate::DType::U32);
+            let words = ctx.read_words(&[&t])?.remove(0);
+            let mut p = ctx.profiler.lock().unwrap_or_else(|e| e.into_inner());
+            if let Some(p) = p.as_mut() {
+                for (i, label) in q.labels.into_iter().enumerate() {
+                    let ts = |j: usize| words[2 * j] as u64 | (words[2 * j + 1] as u64) << 32;
+                    let (a, b) = (ts(2 * i), ts(2 * i + 1));
+                    p.timings.push(KernelTiming {
+                        label,
+                        nanos: b.saturating_sub(a) as f64 * p.period_ns,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,19 @@
+//! The GPU runtime of Stylos-rs: one `wgpu` device, tensors in storage buffers, a registry of the
+//! WGSL kernels under `shaders/` (compiled once, cached), batched dispatch, readback and profiling.
+
+mod batch;
+mod context;
+mod error;
+mod grid;
+mod kernels;
+mod profile;
+mod tensor;
+
+pub use batch::Batch;
+pub use context::{Capabilities, GpuContext, GpuOptions};
+pub use error::{GpuError, Result};
+pub use grid::Grid;
+pub use kernels::{Kernel, resolved_source, shader_files, shader_source};
+pub use profile::KernelTiming;
+pub use tensor::{DType, Tensor};
+pub use wgpu;

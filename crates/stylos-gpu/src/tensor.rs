@@ -1,0 +1,359 @@
+use wgpu::util::DeviceExt;
+
+use crate::{
+    context::GpuContext,
+    error::{GpuError, Result},
+};
+
+/// Element type of a tensor. `F16` and `BF16` are kept packed two per `u32` (element `i` in the low
+/// half of word `i / 2` when `i` is even) and widened to f32 inside kernels.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum DType {
+    F32,
+    F16,
+    BF16,
+    U32,
+    I32,
+}
+
+impl DType {
+    /// Bytes used by `n` elements, rounded up to whole `u32` words.
+    pub fn storage_bytes(self, n: usize) -> u64 {
+        match self {
+            DType::F16 | DType::BF16 => n.div_ceil(2) as u64 * 4,
+            _ => n as u64 * 4,
+        }
+    }
+
+    /// The value kernels receive to pick a weight decoding (0 = f32, 1 = f16, 2 = bf16).
+    pub fn weight_code(self) -> u32 {
+        match self {
+            DType::F16 => 1,
+            DType::BF16 => 2,
+            _ => 0,
+        }
+    }
+}
+
+/// A storage buffer with a shape and element type. Cloning shares the buffer.
+#[derive(Clone, Debug)]
+pub struct Tensor {
+    buffer: wgpu::Buffer,
+    shape: Vec<usize>,
+    dtype: DType,
+}
+
+fn numel(shape: &[usize]) -> usize {
+    shape.iter().product()
+}
+
+/// Packs f32 values into 16-bit halves, two per word.
+fn pack_halves(data: &[f32], dtype: DType) -> Vec<u32> {
+    let bits = |v: f32| -> u32 {
+        match dtype {
+            DType::F16 => half::f16::from_f32(v).to_bits() as u32,
+            _ => half::bf16::from_f32(v).to_bits() as u32,
+        }
+    };
+    data.chunks(2)
+        .map(|c| bits(c[0]) | c.get(1).map_or(0, |&v| bits(v) << 16))
+        .collect()
+}
+
+fn unpack_halves(words: &[u32], n: usize, dtype: DType) -> Vec<f32> {
+    (0..n)
+        .map(|i| {
+            let h = ((words[i / 2] >> ((i % 2) * 16)) & 0xffff) as u16;
+            match dtype {
+                DType::F16 => half::f16::from_bits(h).to_f32(),
+                _ => half::bf16::from_bits(h).to_f32(),
+            }
+        })
+        .collect()
+}
+
+impl Tensor {
+    fn check_size(ctx: &GpuContext, shape: &[usize], dtype: DType, what: &str) -> Result<u64> {
+        let bytes = dtype.storage_bytes(numel(shape));
+        let limit = ctx.max_binding_bytes();
+        if bytes > limit {
+            return Err(GpuError::BindingTooLarge {
+                what: format!("{what} {shape:?} {dtype:?}"),
+                bytes,
+                limit,
+            });
+        }
+        Ok(bytes.max(4))
+    }
+
+    const USAGE: wgpu::BufferUsages = wgpu::BufferUsages::STORAGE
+        .union(wgpu::BufferUsages::COPY_SRC)
+        .union(wgpu::BufferUsages::COPY_DST);
+
+    /// A zero-filled tensor.
+    pub fn zeros(ctx: &GpuContext, shape: &[usize], dtype: DType) -> Result<Self> {
+        let size = Self::check_size(ctx, shape, dtype, "tensor")?;
+        let buffer = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: None,
+            size,
+            usage: Self::USAGE,
+            mapped_at_creation: false,
+        });
+        Ok(Self {
+            buffer,
+            shape: shape.to_vec(),
+            dtype,
+        })
+    }
+
+    fn from_words(ctx: &GpuContext, shape: &[usize], dtype: DType, words: &[u32]) -> Result<Self> {
+        Self::check_size(ctx, shape, dtype, "tensor")?;
+        let contents: &[u8] = if words.is_empty() {
+            &[0; 4]
+        } else {
+            bytemuck::cast_slice(words)
+        };
+        let buffer = ctx
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: None,
+                contents,
+                usage: Self::USAGE,
+            });
+        Ok(Self {
+            buffer,
+            shape: shape.to_vec(),
+            dtype,
+        })
+    }
+
+    fn check_len(shape: &[usize], got: usize) -> Result<()> {
+        let expected = numel(shape);
+        if expected != got {
+            return Err(GpuError::DataLength {
+                shape: shape.to_vec(),
+                expected,
+                got,
+            });
+        }
+        Ok(())
+    }
+
+    /// Uploads f32 data.
+    pub fn from_f32(ctx: &GpuContext, shape: &[usize], data: &[f32]) -> Result<Self> {
+        Self::from_f32_as(ctx, shape, data, DType::F32)
+    }
+
+    /// Uploads f32 data stored as `dtype` (F32, F16 or BF16; rounding to nearest even).
+    pub fn from_f32_as(
+        ctx: &GpuContext,
+        shape: &[usize],
+        data: &[f32],
+        dtype: DType,
+    ) -> Result<Self> {
+        Self::check_len(shape, data.len())?;
+        match dtype {
+            DType::F32 => Self::from_words(ctx, shape, dtype, bytemuck::cast_slice(data)),
+            DType::F16 | DType::BF16 => {
+                Self::from_words(ctx, shape, dtype, &pack_halves(data, dtype))
+            }
+            _ => Err(GpuError::DType(format!(
+                "cannot store f32 data as {dtype:?}"
+            ))),
+        }
+    }
+
+    /// Uploads raw 16-bit values (already bf16 or f16 bits, as found in a safetensors file).
+    pub fn from_half_bits(
+        ctx: &GpuContext,
+        shape: &[usize],
+        bits: &[u16],
+        dtype: DType,
+    ) -> Result<Self> {
+        Self::check_len(shape, bits.len())?;
+        if !matches!(dtype, DType::F16 | DType::BF16) {
+            return Err(GpuError::DType(format!("half bits given for {dtype:?}")));
+        }
+        let words: Vec<u32> = bits
+            .chunks(2)
+            .map(|c| c[0] as u32 | (c.get(1).copied().unwrap_or(0) as u32) << 16)
+            .collect();
+        Self::from_words(ctx, shape, dtype, &words)
+    }
+
+    pub fn from_u32(ctx: &GpuContext, shape: &[usize], data: &[u32]) -> Result<Self> {
+        Self::check_len(shape, data.len())?;
+        Self::from_words(ctx, shape, DType::U32, data)
+    }
+
+    pub fn from_i32(ctx: &GpuContext, shape: &[usize], data: &[i32]) -> Result<Self> {
+        Self::check_len(shape, data.len())?;
+        Self::from_words(ctx, shape, DType::I32, bytemuck::cast_slice(data))
+    }
+
+    pub fn shape(&self) -> &[usize] {
+        &self.shape
+    }
+    pub fn dtype(&self) -> DType {
+        self.dtype
+    }
+    pub fn numel(&self) -> usize {
+        numel(&self.shape)
+    }
+    pub fn buffer(&self) -> &wgpu::Buffer {
+        &self.buffer
+    }
+    /// Size of dimension `i`, counting from the end when negative.
+    pub fn dim(&self, i: isize) -> usize {
+        let idx = if i < 0 {
+            self.shape.len() as isize + i
+        } else {
+            i
+        };
+        self.shape[idx as usize]
+    }
+
+    /// The same buffer seen with another shape of the same element count.
+    pub fn reshape(&self, shape: &[usize]) -> Result<Self> {
+        if numel(shape) != self.numel() {
+            return Err(GpuError::Shape(format!(
+                "cannot reshape {:?} to {shape:?}",
+                self.shape
+            )));
+        }
+        Ok(Self {
+            buffer: self.buffer.clone(),
+            shape: shape.to_vec(),
+            dtype: self.dtype,
+        })
+    }
+
+    /// Fails unless the element type is `dtype`.
+    pub fn expect_dtype(&self, dtype: DType, what: &str) -> Result<()> {
+        if self.dtype != dtype {
+            return Err(GpuError::DType(format!(
+                "{what} must be {dtype:?}, got {:?}",
+                self.dtype
+            )));
+        }
+        Ok(())
+    }
+
+    /// Downloads the tensor as f32 (widening halves). One submission and one wait.
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn to_f32_vec(&self, ctx: &GpuContext) -> Result<Vec<f32>> {
+        let mut out = ctx.read_all(&[self])?;
+        Ok(out.remove(0))
+    }
+
+    /// Downloads the raw words (u32 / i32 tensors).
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn to_u32_vec(&self, ctx: &GpuContext) -> Result<Vec<u32>> {
+        let words = ctx.read_words(&[self])?.remove(0);
+        Ok(words[..self.numel()].to_vec())
+    }
+
+    pub(crate) fn words_to_f32(&self, words: &[u32]) -> Vec<f32> {
+        let n = self.numel();
+        match self.dtype {
+            DType::F32 => bytemuck::cast_slice(&words[..n]).to_vec(),
+            DType::F16 | DType::BF16 => unpack_halves(words, n, self.dtype),
+            DType::U32 => words[..n].iter().map(|&w| w as f32).collect(),
+            DType::I32 => words[..n].iter().map(|&w| w as i32 as f32).collect(),
+        }
+    }
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+impl GpuContext {
+    /// Reads several tensors back in one submission: the single wait at the end of a job.
+    pub fn read_words(&self, tensors: &[&Tensor]) -> Result<Vec<Vec<u32>>> {
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("readback"),
+            });
+        let staging: Vec<wgpu::Buffer> = tensors
+            .iter()
+            .map(|t| {
+                let size = t.buffer.size();
+                let buf = self.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("staging"),
+                    size,
+                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                });
+                encoder.copy_buffer_to_buffer(&t.buffer, 0, &buf, 0, size);
+                buf
+            })
+            .collect();
+        self.queue.submit([encoder.finish()]);
+        let (tx, rx) = std::sync::mpsc::channel();
+        for (i, buf) in staging.iter().enumerate() {
+            let tx = tx.clone();
+            buf.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+                let _ = tx.send((i, r));
+            });
+        }
+        drop(tx);
+        self.wait_idle()?;
+        for _ in 0..staging.len() {
+            let (_, r) = rx.recv().map_err(|e| GpuError::Readback(e.to_string()))?;
+            r.map_err(|e| GpuError::Readback(e.to_string()))?;
+        }
+        staging
+            .iter()
+            .map(|buf| {
+                let view = buf
+                    .slice(..)
+                    .get_mapped_range()
+                    .map_err(|e| GpuError::Readback(e.to_string()))?;
+                let words: Vec<u32> = bytemuck::cast_slice(&view).to_vec();
+                drop(view);
+                buf.unmap();
+                Ok(words)
+            })
+            .collect()
+    }
+
+    /// Reads several tensors back as f32 in one submission.
+    pub fn read_all(&self, tensors: &[&Tensor]) -> Result<Vec<Vec<f32>>> {
+        let words = self.read_words(tensors)?;
+        Ok(tensors
+            .iter()
+            .zip(words)
+            .map(|(t, w)| t.words_to_f32(&w))
+            .collect())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn halves_round_trip() {
+        let data = [1.0f32, -2.5, 0.1, 65504.0, 3.0];
+        for dtype in [DType::F16, DType::BF16] {
+            let packed = pack_halves(&data, dtype);
+            assert_eq!(packed.len(), 3);
+            let back = unpack_halves(&packed, data.len(), dtype);
+            for (a, b) in data.iter().zip(&back) {
+                assert!((a - b).abs() <= a.abs() * 0.01, "{dtype:?}: {a} vs {b}");
+            }
+        }
+        // bf16 is the upper half of an f32.
+        assert_eq!(pack_halves(&[1.0], DType::BF16)[0], 1.0f32.to_bits() >> 16);
+    }
+}
+
+impl Tensor {
+    /// Wraps an existing buffer (no size check: the caller made it).
+    pub fn from_raw_buffer(buffer: wgpu::Buffer, shape: &[usize], dtype: DType) -> Self {
+        Self {
+            buffer,
+            shape: shape.to_vec(),
+            dtype,
+        }
+    }
+}

@@ -1,0 +1,77 @@
+//! The runtime on the real adapter (lavapipe in CI): tensors, kernels, batches, limits, profiling.
+use stylos_gpu::{Batch, DType, GpuContext, GpuError, GpuOptions, Grid, Tensor};
+
+fn ctx() -> GpuContext {
+    GpuContext::new(&GpuOptions {
+        profile: true,
+        ..Default::default()
+    })
+    .expect("a GPU adapter (lavapipe in CI)")
+}
+
+#[test]
+fn tensors_round_trip_in_every_dtype() {
+    let ctx = ctx();
+    let data: Vec<f32> = (0..7).map(|i| i as f32 * 0.5 - 1.0).collect();
+    for dtype in [DType::F32, DType::F16, DType::BF16] {
+        let t = Tensor::from_f32_as(&ctx, &[7], &data, dtype).unwrap();
+        assert_eq!(t.to_f32_vec(&ctx).unwrap(), data, "{dtype:?}");
+    }
+    let u = Tensor::from_u32(&ctx, &[3], &[1, 2, u32::MAX]).unwrap();
+    assert_eq!(u.to_u32_vec(&ctx).unwrap(), vec![1, 2, u32::MAX]);
+    assert!(matches!(
+        Tensor::from_f32(&ctx, &[2, 2], &[1.0]),
+        Err(GpuError::DataLength { .. })
+    ));
+}
+
+#[test]
+fn bindings_over_the_limit_are_refused() {
+    let ctx = ctx();
+    let limit = ctx.max_binding_bytes();
+    let too_many = (limit / 4 + 1) as usize;
+    let err = Tensor::zeros(&ctx, &[too_many], DType::F32).unwrap_err();
+    assert!(matches!(err, GpuError::BindingTooLarge { .. }), "{err}");
+    assert!(err.to_string().contains("binding limit"), "{err}");
+}
+
+#[test]
+fn kernels_are_cached_and_large_grids_are_split() {
+    let ctx = ctx();
+    let k1 = ctx.kernel("gpu/fill.wgsl", "fill", &[]).unwrap();
+    let k2 = ctx.kernel("gpu/fill.wgsl", "fill", &[]).unwrap();
+    assert!(std::sync::Arc::ptr_eq(&k1, &k2));
+    // 70,000 workgroups of 64: more than one grid dimension allows.
+    let n = 70_000usize * 64 + 13;
+    let t = Tensor::zeros(&ctx, &[n], DType::U32).unwrap();
+    let mut batch = Batch::new(&ctx);
+    let grid = Grid::cover(n as u64, 64);
+    assert!(grid.0[1] > 1);
+    batch
+        .dispatch(&k1, bytemuck::bytes_of(&[n as u32, 0, 0, 0]), &[&t], grid)
+        .unwrap();
+    batch.submit().unwrap();
+    let out = t.to_u32_vec(&ctx).unwrap();
+    assert!(
+        out.iter().enumerate().all(|(i, &v)| v == i as u32),
+        "every index written once"
+    );
+    if ctx.caps.timestamps {
+        let timings = ctx.take_timings();
+        assert_eq!(timings.len(), 1);
+        assert!(timings[0].label.contains("fill") && timings[0].nanos > 0.0);
+    }
+}
+
+#[test]
+fn unknown_shaders_are_errors() {
+    let ctx = ctx();
+    assert!(matches!(
+        ctx.kernel("nope.wgsl", "main", &[]),
+        Err(GpuError::UnknownShader(_))
+    ));
+    assert!(matches!(
+        ctx.kernel("gpu/fill.wgsl", "missing_entry", &[]),
+        Err(GpuError::Pipeline { .. })
+    ));
+}

@@ -1,0 +1,2 @@
+pub use stylos_gpu;
+pub use stylos_nn;
