@@ -1,1 +1,14 @@
-pub fn _x() {}
+//! Neural-network ops of Stylos-rs: WGSL kernels run through `stylos-gpu`, each with a plain-Rust CPU
+//! reference (the `cpu` module of each op) that the randomized tests compare against.
+//!
+//! Ops record dispatches into a [`Batch`](stylos_gpu::Batch) and return freshly allocated output
+//! tensors; nothing is read back until the caller asks.
+
+pub mod activation;
+pub mod elementwise;
+mod params;
+#[doc(hidden)]
+pub mod testing;
+
+pub use activation::Activation;
+pub use stylos_gpu::{Batch, DType, GpuContext, GpuError, Result, Tensor};
