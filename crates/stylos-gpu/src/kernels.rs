@@ -186,10 +186,17 @@ mod tests {
     fn every_shader_parses_and_validates() {
         use naga::valid::{Capabilities, ValidationFlags, Validator};
         let caps =
-            Capabilities::SHADER_FLOAT16 | Capabilities::SUBGROUP | Capabilities::SUBGROUP_BARRIER;
+            Capabilities::SHADER_FLOAT16
+            | Capabilities::SHADER_FLOAT16_IN_FLOAT32
+            | Capabilities::SUBGROUP
+            | Capabilities::SUBGROUP_BARRIER;
         let mut failures = Vec::new();
         assert!(!SHADERS.is_empty(), "no shaders embedded");
         for (file, _) in SHADERS {
+            // Fragments are validated as part of the files that include them.
+            if file.ends_with(".part.wgsl") {
+                continue;
+            }
             let source = resolved_source(file).unwrap();
             let path = format!("shaders/{file}");
             let module = match naga::front::wgsl::parse_str(&source) {

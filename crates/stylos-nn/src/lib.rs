@@ -6,6 +6,7 @@
 
 pub mod activation;
 pub mod elementwise;
+pub mod linear;
 mod params;
 #[doc(hidden)]
 pub mod testing;

@@ -1,0 +1,77 @@
+//! Kernel throughput on the current adapter: `cargo bench --bench kernels [-- --json] [-- filter]`.
+//! Each row: warm-up once, then the median of several timed runs (submit + wait).
+use std::time::Instant;
+
+use stylos_nn::{
+    Batch, DType, GpuContext, Tensor,
+    linear::{GemmKernel, LinearOptions, linear},
+    testing::{random_vec, rng},
+};
+
+struct Row {
+    name: String,
+    gflop: f64,
+    median_ms: f64,
+}
+
+fn median_ms(ctx: &GpuContext, runs: usize, mut record: impl FnMut(&mut Batch)) -> f64 {
+    let mut times = Vec::new();
+    for i in 0..=runs {
+        let mut batch = Batch::new(ctx);
+        record(&mut batch);
+        let t = Instant::now();
+        batch.submit().expect("submit");
+        ctx.wait_idle().expect("wait");
+        if i > 0 {
+            times.push(t.elapsed().as_secs_f64() * 1e3);
+        }
+    }
+    times.sort_by(f64::total_cmp);
+    times[times.len() / 2]
+}
+
+fn gemm_row(ctx: &GpuContext, dtype: DType, kernel: GemmKernel, n: usize) -> Row {
+    let mut r = rng(7);
+    let x = Tensor::from_f32(ctx, &[n, n], &random_vec(&mut r, n * n, 1.0)).unwrap();
+    let w = Tensor::from_f32_as(ctx, &[n, n], &random_vec(&mut r, n * n, 1.0), dtype).unwrap();
+    let opts = LinearOptions { kernel, ..Default::default() };
+    let ms = median_ms(ctx, 5, |b| {
+        linear(b, &x, &w, opts).unwrap();
+    });
+    let gflop = 2.0 * (n as f64).powi(3) / 1e9;
+    Row { name: format!("gemm {n}^3 {dtype:?} weights ({kernel:?})").to_lowercase(), gflop, median_ms: ms }
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).filter(|a| a != "--bench").collect();
+    let json = args.iter().any(|a| a == "--json");
+    let filter: Vec<&String> = args.iter().filter(|a| !a.starts_with("--")).collect();
+    let ctx = GpuContext::new(&Default::default()).unwrap_or_else(|e| {
+        eprintln!("{e}");
+        std::process::exit(1)
+    });
+    let wanted = |name: &str| filter.is_empty() || filter.iter().any(|f| name.contains(f.as_str()));
+    let mut rows = Vec::new();
+    let eight_wide = ctx.caps.subgroups && ctx.caps.subgroup_min_size == 8 && ctx.caps.subgroup_max_size == 8;
+    if wanted("gemm") {
+        for dtype in [DType::F32, DType::BF16] {
+            rows.push(gemm_row(&ctx, dtype, GemmKernel::Auto, 1024));
+            if eight_wide {
+                rows.push(gemm_row(&ctx, dtype, GemmKernel::Tiled, 1024));
+            }
+        }
+    }
+    if json {
+        let items: Vec<String> = rows
+            .iter()
+            .map(|r| format!("{{\"name\":{:?},\"gflop\":{},\"median_ms\":{}}}", r.name, r.gflop, r.median_ms))
+            .collect();
+        println!("{{\"adapter\":{:?},\"rows\":[{}]}}", ctx.describe(), items.join(","));
+    } else {
+        println!("adapter: {}", ctx.describe());
+        println!("{:<52} {:>10} {:>10}", "kernel", "ms", "GFLOP/s");
+        for r in &rows {
+            println!("{:<52} {:>10.2} {:>10.2}", r.name, r.median_ms, r.gflop / (r.median_ms / 1e3));
+        }
+    }
+}

@@ -1,0 +1,6 @@
+// stylos-nn: GEMM, subgroup kernel, half weights. out = act(x·Wᵀ + bias) + res; x [batch, m, k], W [n, k].
+//!include nn/gemm/subgroup.part.wgsl
+//!include nn/gemm/w_half.part.wgsl
+//!include nn/gemm/io.part.wgsl
+//!include nn/gemm/epilogue.part.wgsl
+//!include nn/common/activation.wgsl
