@@ -6,8 +6,10 @@
 
 pub mod activation;
 pub mod elementwise;
+pub mod layernorm;
 pub mod linear;
 mod params;
+pub mod softmax;
 #[doc(hidden)]
 pub mod testing;
 
