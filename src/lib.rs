@@ -1,2 +1,10 @@
-pub use stylos_gpu;
-pub use stylos_nn;
+//! Stylos-rs: multi-view 3D stylization with single-forward Gaussian splatting, computed in WGSL
+//! through `wgpu` on any GPU (and on CPU-only machines through Mesa's lavapipe).
+//!
+//! This facade re-exports the workspace crates:
+//! - [`gpu`]: device acquisition, tensors, the WGSL kernel registry, batched dispatch, profiling;
+//! - [`nn`]: the neural-network ops (GEMM, attention, norms, convolutions, resizes, ...), each with a
+//!   plain-Rust CPU reference.
+
+pub use stylos_gpu as gpu;
+pub use stylos_nn as nn;

@@ -9,6 +9,8 @@ use stylos_nn::{
 };
 
 struct Row {
+    /// Stable id shared with bench/compare_torch.py.
+    key: String,
     name: String,
     gflop: f64,
     median_ms: f64,
@@ -30,21 +32,23 @@ fn median_ms(ctx: &GpuContext, runs: usize, mut record: impl FnMut(&mut Batch)) 
     times[times.len() / 2]
 }
 
-fn gemm_row(ctx: &GpuContext, dtype: DType, kernel: GemmKernel, n: usize) -> Row {
+fn gemm_row(ctx: &GpuContext, runs: usize, dtype: DType, kernel: GemmKernel, n: usize) -> Row {
     let mut r = rng(7);
     let x = Tensor::from_f32(ctx, &[n, n], &random_vec(&mut r, n * n, 1.0)).unwrap();
     let w = Tensor::from_f32_as(ctx, &[n, n], &random_vec(&mut r, n * n, 1.0), dtype).unwrap();
     let opts = LinearOptions { kernel, ..Default::default() };
-    let ms = median_ms(ctx, 5, |b| {
+    let ms = median_ms(ctx, runs, |b| {
         linear(b, &x, &w, opts).unwrap();
     });
     let gflop = 2.0 * (n as f64).powi(3) / 1e9;
-    Row { name: format!("gemm {n}^3 {dtype:?} weights ({kernel:?})").to_lowercase(), gflop, median_ms: ms }
+    let key = if kernel == GemmKernel::Auto { format!("gemm_{dtype:?}").to_lowercase() } else { format!("gemm_{dtype:?}_{kernel:?}").to_lowercase() };
+    Row { key, name: format!("gemm {n}^3 {dtype:?} weights ({kernel:?} kernel)").to_lowercase(), gflop, median_ms: ms }
 }
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).filter(|a| a != "--bench").collect();
     let json = args.iter().any(|a| a == "--json");
+    let runs = args.iter().find_map(|a| a.strip_prefix("--runs=")).and_then(|v| v.parse().ok()).unwrap_or(5);
     let filter: Vec<&String> = args.iter().filter(|a| !a.starts_with("--")).collect();
     let ctx = GpuContext::new(&Default::default()).unwrap_or_else(|e| {
         eprintln!("{e}");
@@ -55,16 +59,16 @@ fn main() {
     let eight_wide = ctx.caps.subgroups && ctx.caps.subgroup_min_size == 8 && ctx.caps.subgroup_max_size == 8;
     if wanted("gemm") {
         for dtype in [DType::F32, DType::BF16] {
-            rows.push(gemm_row(&ctx, dtype, GemmKernel::Auto, 1024));
+            rows.push(gemm_row(&ctx, runs, dtype, GemmKernel::Auto, 1024));
             if eight_wide {
-                rows.push(gemm_row(&ctx, dtype, GemmKernel::Tiled, 1024));
+                rows.push(gemm_row(&ctx, runs, dtype, GemmKernel::Tiled, 1024));
             }
         }
     }
     if json {
         let items: Vec<String> = rows
             .iter()
-            .map(|r| format!("{{\"name\":{:?},\"gflop\":{},\"median_ms\":{}}}", r.name, r.gflop, r.median_ms))
+            .map(|r| format!("{{\"key\":{:?},\"name\":{:?},\"gflop\":{},\"median_ms\":{}}}", r.key, r.name, r.gflop, r.median_ms))
             .collect();
         println!("{{\"adapter\":{:?},\"rows\":[{}]}}", ctx.describe(), items.join(","));
     } else {

@@ -12,6 +12,7 @@ mod params;
 pub mod softmax;
 #[doc(hidden)]
 pub mod testing;
+pub mod weights;
 
 pub use activation::Activation;
 pub use stylos_gpu::{Batch, DType, GpuContext, GpuError, Result, Tensor};
