@@ -5,7 +5,7 @@ use crate::{
     error::Result,
     grid::Grid,
     kernels::Kernel,
-    profile::{BatchQueries, KernelTiming},
+    profile::BatchQueries,
     tensor::Tensor,
 };
 
@@ -156,6 +156,7 @@ impl<'a> Batch<'a> {
         });
         encoder.resolve_query_set(&q.set, 0..n, &resolve, 0);
         ctx.queue.submit([encoder.finish()]);
+        // In the browser timings would need an await here; they are collected natively only.
         #[cfg(not(target_arch = "wasm32"))]
         {
             let t = Tensor::from_raw_buffer(resolve, &[n as usize], crate::DType::U32);
@@ -165,7 +166,7 @@ impl<'a> Batch<'a> {
                 for (i, label) in q.labels.into_iter().enumerate() {
                     let ts = |j: usize| words[2 * j] as u64 | (words[2 * j + 1] as u64) << 32;
                     let (a, b) = (ts(2 * i), ts(2 * i + 1));
-                    p.timings.push(KernelTiming {
+                    p.timings.push(crate::KernelTiming {
                         label,
                         nanos: b.saturating_sub(a) as f64 * p.period_ns,
                     });

@@ -264,15 +264,50 @@ impl Tensor {
     }
 }
 
-#[cfg(not(target_arch = "wasm32"))]
+/// Resolves when a buffer's `map_async` callback has run (works in the browser and natively).
+struct MapFuture {
+    state: std::sync::Arc<std::sync::Mutex<MapState>>,
+}
+
+#[derive(Default)]
+struct MapState {
+    result: Option<std::result::Result<(), wgpu::BufferAsyncError>>,
+    waker: Option<std::task::Waker>,
+}
+
+impl MapFuture {
+    fn new(buffer: &wgpu::Buffer) -> Self {
+        let state = std::sync::Arc::new(std::sync::Mutex::new(MapState::default()));
+        let s = state.clone();
+        buffer.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+            let mut st = s.lock().unwrap_or_else(|e| e.into_inner());
+            st.result = Some(r);
+            if let Some(w) = st.waker.take() {
+                w.wake();
+            }
+        });
+        Self { state }
+    }
+}
+
+impl std::future::Future for MapFuture {
+    type Output = std::result::Result<(), wgpu::BufferAsyncError>;
+    fn poll(self: std::pin::Pin<&mut Self>, cx: &mut std::task::Context<'_>) -> std::task::Poll<Self::Output> {
+        let mut st = self.state.lock().unwrap_or_else(|e| e.into_inner());
+        match st.result.take() {
+            Some(r) => std::task::Poll::Ready(r),
+            None => {
+                st.waker = Some(cx.waker().clone());
+                std::task::Poll::Pending
+            }
+        }
+    }
+}
+
 impl GpuContext {
     /// Reads several tensors back in one submission: the single wait at the end of a job.
-    pub fn read_words(&self, tensors: &[&Tensor]) -> Result<Vec<Vec<u32>>> {
-        let mut encoder = self
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("readback"),
-            });
+    pub async fn read_words_async(&self, tensors: &[&Tensor]) -> Result<Vec<Vec<u32>>> {
+        let mut encoder = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
         let staging: Vec<wgpu::Buffer> = tensors
             .iter()
             .map(|t| {
@@ -288,26 +323,17 @@ impl GpuContext {
             })
             .collect();
         self.queue.submit([encoder.finish()]);
-        let (tx, rx) = std::sync::mpsc::channel();
-        for (i, buf) in staging.iter().enumerate() {
-            let tx = tx.clone();
-            buf.slice(..).map_async(wgpu::MapMode::Read, move |r| {
-                let _ = tx.send((i, r));
-            });
-        }
-        drop(tx);
+        let maps: Vec<MapFuture> = staging.iter().map(MapFuture::new).collect();
+        // Natively the callbacks run inside poll; in the browser the event loop runs them.
+        #[cfg(not(target_arch = "wasm32"))]
         self.wait_idle()?;
-        for _ in 0..staging.len() {
-            let (_, r) = rx.recv().map_err(|e| GpuError::Readback(e.to_string()))?;
-            r.map_err(|e| GpuError::Readback(e.to_string()))?;
+        for m in maps {
+            m.await.map_err(|e| GpuError::Readback(e.to_string()))?;
         }
         staging
             .iter()
             .map(|buf| {
-                let view = buf
-                    .slice(..)
-                    .get_mapped_range()
-                    .map_err(|e| GpuError::Readback(e.to_string()))?;
+                let view = buf.slice(..).get_mapped_range().map_err(|e| GpuError::Readback(e.to_string()))?;
                 let words: Vec<u32> = bytemuck::cast_slice(&view).to_vec();
                 drop(view);
                 buf.unmap();
@@ -316,14 +342,22 @@ impl GpuContext {
             .collect()
     }
 
-    /// Reads several tensors back as f32 in one submission.
+    /// Reads several tensors back as f32 (halves widened) in one submission.
+    pub async fn read_all_async(&self, tensors: &[&Tensor]) -> Result<Vec<Vec<f32>>> {
+        let words = self.read_words_async(tensors).await?;
+        Ok(tensors.iter().zip(words).map(|(t, w)| t.words_to_f32(&w)).collect())
+    }
+
+    /// Blocking [`GpuContext::read_words_async`].
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn read_words(&self, tensors: &[&Tensor]) -> Result<Vec<Vec<u32>>> {
+        pollster::block_on(self.read_words_async(tensors))
+    }
+
+    /// Blocking [`GpuContext::read_all_async`].
+    #[cfg(not(target_arch = "wasm32"))]
     pub fn read_all(&self, tensors: &[&Tensor]) -> Result<Vec<Vec<f32>>> {
-        let words = self.read_words(tensors)?;
-        Ok(tensors
-            .iter()
-            .zip(words)
-            .map(|(t, w)| t.words_to_f32(&w))
-            .collect())
+        pollster::block_on(self.read_all_async(tensors))
     }
 }
 

@@ -10,6 +10,7 @@ pub mod layernorm;
 pub mod linear;
 mod params;
 pub mod softmax;
+#[cfg(not(target_arch = "wasm32"))]
 #[doc(hidden)]
 pub mod testing;
 pub mod weights;

@@ -1,9 +1,8 @@
 //! Weights from safetensors files (memory-mapped): f32, f16 and bf16 tensors by exact name, uploaded
 //! as they are stored (halves stay packed two per word on the GPU) or widened to f32 on the CPU.
-use std::{
-    fs::File,
-    path::{Path, PathBuf},
-};
+#[cfg(not(target_arch = "wasm32"))]
+use std::fs::File;
+use std::path::{Path, PathBuf};
 
 use safetensors::{Dtype, SafeTensors, tensor::Metadata};
 use stylos_gpu::{DType, GpuContext, GpuError, Tensor};
@@ -37,10 +36,28 @@ pub enum WeightsError {
     },
 }
 
+/// The bytes of a weights file: memory-mapped from disk, or owned (for example fetched in a browser).
+enum Bytes {
+    #[cfg(not(target_arch = "wasm32"))]
+    Mapped(memmap2::Mmap),
+    Owned(Vec<u8>),
+}
+
+impl std::ops::Deref for Bytes {
+    type Target = [u8];
+    fn deref(&self) -> &[u8] {
+        match self {
+            #[cfg(not(target_arch = "wasm32"))]
+            Bytes::Mapped(m) => m,
+            Bytes::Owned(v) => v,
+        }
+    }
+}
+
 /// An open safetensors file.
 pub struct WeightFile {
     path: PathBuf,
-    map: memmap2::Mmap,
+    map: Bytes,
     data_start: usize,
     metadata: Metadata,
 }
@@ -57,12 +74,22 @@ fn format_err(file: &Path, e: impl std::fmt::Display) -> WeightsError {
 
 impl WeightFile {
     /// Opens and validates the header (offsets, sizes, dtypes) without reading tensor data.
+    #[cfg(not(target_arch = "wasm32"))]
     pub fn open(path: impl AsRef<Path>) -> Result<Self, WeightsError> {
         let path = path.as_ref().to_path_buf();
         let io = |source| WeightsError::Io { file: path.clone(), source };
         let file = File::open(&path).map_err(io)?;
         // SAFETY: the map is read-only; a file truncated while open is outside what we defend against.
         let map = unsafe { memmap2::Mmap::map(&file) }.map_err(io)?;
+        Self::from_bytes_inner(path, Bytes::Mapped(map))
+    }
+
+    /// Parses a whole file already in memory; `name` is used in error messages.
+    pub fn from_bytes(name: impl Into<PathBuf>, bytes: Vec<u8>) -> Result<Self, WeightsError> {
+        Self::from_bytes_inner(name.into(), Bytes::Owned(bytes))
+    }
+
+    fn from_bytes_inner(path: PathBuf, map: Bytes) -> Result<Self, WeightsError> {
         let (header_len, metadata) = SafeTensors::read_metadata(&map).map_err(|e| format_err(&path, e))?;
         Ok(Self { path, map, data_start: 8 + header_len, metadata })
     }
