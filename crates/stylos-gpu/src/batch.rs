@@ -17,6 +17,11 @@ pub struct Batch<'a> {
     dispatches: usize,
 }
 
+enum Dispatch<'b> {
+    Direct(Grid),
+    Indirect(&'b wgpu::Buffer, u64),
+}
+
 /// Uniform blocks are bound whole; round them to 16 bytes as uniform layout rules expect.
 fn padded_params(params: &[u8]) -> Vec<u8> {
     let mut v = params.to_vec();
@@ -61,6 +66,36 @@ impl<'a> Batch<'a> {
         self.dispatch_buffers(kernel, params, &buffers, grid)
     }
 
+    /// As [`Batch::dispatch`], with the workgroup counts read on the GPU from three u32 at
+    /// `args[offset..]` (written by an earlier kernel, for example [`Batch::indirect_args`]).
+    pub fn dispatch_indirect(
+        &mut self,
+        kernel: &Kernel,
+        params: &[u8],
+        tensors: &[&Tensor],
+        args: &Tensor,
+        offset: u64,
+    ) -> Result<()> {
+        let buffers: Vec<&wgpu::Buffer> = tensors.iter().map(|t| t.buffer()).collect();
+        self.record(kernel, params, &buffers, Dispatch::Indirect(args.buffer(), offset))
+    }
+
+    /// Records a kernel that turns the item count `count[index]` (u32, on the GPU) into indirect
+    /// dispatch arguments for workgroups of `group_size` items, folded over x and y like
+    /// [`Grid::linear`]. Returns the argument tensor.
+    pub fn indirect_args(&mut self, count: &Tensor, index: u32, group_size: u32) -> Result<Tensor> {
+        let args = Tensor::zeros(self.ctx, &[4], crate::DType::U32)?;
+        let k = self.ctx.kernel("gpu/indirect_args.wgsl", "indirect_args", &[])?;
+        let params = [index, group_size, crate::grid::MAX_GROUPS_PER_DIM, 0];
+        self.dispatch(&k, bytemuck::cast_slice(&params), &[count, &args], Grid::xyz(1, 1, 1))?;
+        Ok(args)
+    }
+
+    /// Fills a tensor with zero bytes.
+    pub fn clear(&mut self, t: &Tensor) {
+        self.encoder.clear_buffer(t.buffer(), 0, None);
+    }
+
     /// As [`Batch::dispatch`], with plain buffers.
     pub fn dispatch_buffers(
         &mut self,
@@ -68,6 +103,16 @@ impl<'a> Batch<'a> {
         params: &[u8],
         buffers: &[&wgpu::Buffer],
         grid: Grid,
+    ) -> Result<()> {
+        self.record(kernel, params, buffers, Dispatch::Direct(grid))
+    }
+
+    fn record(
+        &mut self,
+        kernel: &Kernel,
+        params: &[u8],
+        buffers: &[&wgpu::Buffer],
+        dispatch: Dispatch,
     ) -> Result<()> {
         let device = &self.ctx.device;
         let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -110,8 +155,13 @@ impl<'a> Batch<'a> {
             });
         pass.set_pipeline(&kernel.pipeline);
         pass.set_bind_group(0, &bind_group, &[]);
-        let [x, y, z] = grid.0;
-        pass.dispatch_workgroups(x, y, z);
+        match dispatch {
+            Dispatch::Direct(grid) => {
+                let [x, y, z] = grid.0;
+                pass.dispatch_workgroups(x, y, z);
+            }
+            Dispatch::Indirect(buffer, offset) => pass.dispatch_workgroups_indirect(buffer, offset),
+        }
         drop(pass);
         self.dispatches += 1;
         Ok(())

@@ -88,7 +88,9 @@ impl Tensor {
 
     const USAGE: wgpu::BufferUsages = wgpu::BufferUsages::STORAGE
         .union(wgpu::BufferUsages::COPY_SRC)
-        .union(wgpu::BufferUsages::COPY_DST);
+        .union(wgpu::BufferUsages::COPY_DST)
+        // So a kernel can write dispatch sizes that stay on the GPU (data-dependent counts).
+        .union(wgpu::BufferUsages::INDIRECT);
 
     /// A zero-filled tensor.
     pub fn zeros(ctx: &GpuContext, shape: &[usize], dtype: DType) -> Result<Self> {

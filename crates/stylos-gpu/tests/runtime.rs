@@ -75,3 +75,21 @@ fn unknown_shaders_are_errors() {
         Err(GpuError::Pipeline { .. })
     ));
 }
+
+#[test]
+fn indirect_dispatch_sizes_come_from_the_gpu() {
+    let ctx = ctx();
+    let fill = ctx.kernel("gpu/fill.wgsl", "fill", &[]).unwrap();
+    for n in [0usize, 1, 64, 65, 70_000 * 64 + 5] {
+        let count = Tensor::from_u32(&ctx, &[1], &[n as u32]).unwrap();
+        let t = Tensor::zeros(&ctx, &[n.max(1)], DType::U32).unwrap();
+        let mut batch = Batch::new(&ctx);
+        let args = batch.indirect_args(&count, 0, 64).unwrap();
+        batch.dispatch_indirect(&fill, bytemuck::bytes_of(&[n as u32, 0, 0, 0]), &[&t], &args, 0).unwrap();
+        batch.submit().unwrap();
+        let out = t.to_u32_vec(&ctx).unwrap();
+        assert!(out.iter().take(n).enumerate().all(|(i, &v)| v == i as u32), "n = {n}");
+        let a = args.to_u32_vec(&ctx).unwrap();
+        assert!(a[0] <= 65_535 && a[1] <= 65_535 && (a[0] as usize * a[1] as usize * 64) >= n, "{a:?}");
+    }
+}
