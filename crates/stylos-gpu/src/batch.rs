@@ -130,11 +130,19 @@ impl<'a> Batch<'a> {
                 resource: b.as_entire_binding(),
             });
         }
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some(&kernel.label),
             layout: &kernel.layout,
             entries: &entries,
         });
+        // A wrong binding list is a bug in an op, but it must surface as an error, not a panic.
+        #[cfg(not(target_arch = "wasm32"))]
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(crate::GpuError::Validation(format!("{}: {e}", kernel.label)));
+        }
+        #[cfg(target_arch = "wasm32")]
+        drop(scope);
         let timestamp_writes = match &mut self.queries {
             Some(q) if (q.labels.len() as u32) < q.capacity => {
                 let i = q.labels.len() as u32;

@@ -93,3 +93,13 @@ fn indirect_dispatch_sizes_come_from_the_gpu() {
         assert!(a[0] <= 65_535 && a[1] <= 65_535 && (a[0] as usize * a[1] as usize * 64) >= n, "{a:?}");
     }
 }
+
+#[test]
+fn a_wrong_binding_list_is_an_error_not_a_panic() {
+    let ctx = ctx();
+    let fill = ctx.kernel("gpu/fill.wgsl", "fill", &[]).unwrap();
+    let t = Tensor::zeros(&ctx, &[4], DType::U32).unwrap();
+    let mut batch = Batch::new(&ctx);
+    let err = batch.dispatch(&fill, &[0; 16], &[&t, &t], Grid::xyz(1, 1, 1)).unwrap_err();
+    assert!(matches!(err, GpuError::Validation(_)), "{err}");
+}

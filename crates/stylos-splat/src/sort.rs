@@ -1,0 +1,128 @@
+//! Stable GPU radix sort of u32 values by 32- or 64-bit keys, 4 bits per pass, with the element count
+//! on the GPU (so counts produced by earlier kernels never come back to the CPU).
+use stylos_gpu::{Batch, DType, GpuError, Grid, Result, Tensor};
+
+/// Sorted keys and values. `hi` is present for 64-bit keys.
+pub struct Sorted {
+    pub lo: Tensor,
+    pub hi: Option<Tensor>,
+    pub values: Tensor,
+}
+
+/// Sorts the first `count[0]` entries of (`hi`:`lo`, `values`) by key, stably. `bits` is how many low
+/// bits of the key take part (at most 64, or 32 without `hi`); buffers hold at least `count[0]` entries.
+pub fn radix_sort(
+    b: &mut Batch,
+    lo: &Tensor,
+    hi: Option<&Tensor>,
+    values: &Tensor,
+    count: &Tensor,
+    bits: u32,
+) -> Result<Sorted> {
+    let capacity = lo.numel();
+    let max_bits = if hi.is_some() { 64 } else { 32 };
+    if bits == 0 || bits > max_bits {
+        return Err(GpuError::Shape(format!("radix sort of {bits}-bit keys (at most {max_bits})")));
+    }
+    for (t, what) in [(Some(lo), "keys"), (hi, "high keys"), (Some(values), "values")] {
+        if let Some(t) = t {
+            if t.numel() != capacity || !matches!(t.dtype(), DType::U32 | DType::I32) {
+                return Err(GpuError::Shape(format!("radix sort {what}: {:?} {:?}, expected {capacity} u32", t.shape(), t.dtype())));
+            }
+        }
+    }
+    let ctx = b.ctx();
+    let blocks = capacity.div_ceil(1024).max(1);
+    let hist = Tensor::zeros(ctx, &[16 * blocks], DType::U32)?;
+    let placeholder = ctx.placeholder();
+    let spare = |t: &Tensor| Tensor::zeros(ctx, t.shape(), DType::U32);
+    let (mut lo_a, mut hi_a, mut val_a) = (lo.clone(), hi.cloned(), values.clone());
+    let (mut lo_b, mut val_b) = (spare(lo)?, spare(values)?);
+    let mut hi_b = match hi {
+        Some(h) => Some(spare(h)?),
+        None => None,
+    };
+    // A write target for the unused high keys; it must not alias any read binding.
+    let hi_sink = Tensor::zeros(ctx, &[4], DType::U32)?;
+    let args = b.indirect_args(count, 0, 1024)?;
+    let k_hist = ctx.kernel("splat/radix_histogram.wgsl", "radix_histogram", &[])?;
+    let k_scan = ctx.kernel("splat/radix_scan.wgsl", "radix_scan", &[])?;
+    let k_scatter = ctx.kernel("splat/radix_scatter.wgsl", "radix_scatter", &[])?;
+    let wide = hi.is_some() as u32;
+    for shift in (0..bits).step_by(4) {
+        let params = [shift, wide, 0, 0];
+        let params = bytemuck::cast_slice(&params);
+        let hi_in = hi_a.as_ref().unwrap_or(&placeholder);
+        let hi_out = hi_b.as_ref().unwrap_or(&hi_sink);
+        b.dispatch_indirect(&k_hist, params, &[count, &lo_a, hi_in, &hist], &args, 0)?;
+        b.dispatch(&k_scan, params, &[count, &hist], Grid::xyz(1, 1, 1))?;
+        b.dispatch_indirect(&k_scatter, params, &[count, &hist, &lo_a, hi_in, &val_a, &lo_b, hi_out, &val_b], &args, 0)?;
+        std::mem::swap(&mut lo_a, &mut lo_b);
+        std::mem::swap(&mut val_a, &mut val_b);
+        std::mem::swap(&mut hi_a, &mut hi_b);
+    }
+    Ok(Sorted { lo: lo_a, hi: hi_a, values: val_a })
+}
+
+/// CPU reference: a stable sort of (key, value) pairs by key.
+pub mod cpu {
+    pub fn radix_sort(keys: &[u64], values: &[u32]) -> (Vec<u64>, Vec<u32>) {
+        let mut pairs: Vec<(u64, u32)> = keys.iter().copied().zip(values.iter().copied()).collect();
+        pairs.sort_by_key(|p| p.0);
+        pairs.into_iter().unzip()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng, rngs::StdRng};
+    use stylos_gpu::{GpuContext, GpuOptions};
+
+    fn check(ctx: &GpuContext, n: usize, capacity: usize, bits: u32, wide: bool, seed: u64) {
+        let mut r = StdRng::seed_from_u64(seed);
+        let mask = if bits == 64 { u64::MAX } else { (1u64 << bits) - 1 };
+        // Few distinct keys, so stability matters.
+        let keys: Vec<u64> = (0..capacity).map(|_| r.random::<u64>() & mask & if r.random_bool(0.5) { 0xff00_0000_0000_00ff } else { u64::MAX }).collect();
+        let values: Vec<u32> = (0..capacity as u32).collect();
+        let lo: Vec<u32> = keys.iter().map(|&k| k as u32).collect();
+        let hi: Vec<u32> = keys.iter().map(|&k| (k >> 32) as u32).collect();
+        let t_lo = Tensor::from_u32(ctx, &[capacity], &lo).unwrap();
+        let t_hi = Tensor::from_u32(ctx, &[capacity], &hi).unwrap();
+        let t_val = Tensor::from_u32(ctx, &[capacity], &values).unwrap();
+        let t_count = Tensor::from_u32(ctx, &[1], &[n as u32]).unwrap();
+        let mut batch = Batch::new(ctx);
+        let sorted = radix_sort(&mut batch, &t_lo, wide.then_some(&t_hi), &t_val, &t_count, bits).unwrap();
+        batch.submit().unwrap();
+        let got_lo = sorted.lo.to_u32_vec(ctx).unwrap();
+        let got_val = sorted.values.to_u32_vec(ctx).unwrap();
+        let got_hi = sorted.hi.as_ref().map(|h| h.to_u32_vec(ctx).unwrap());
+        let used: Vec<u64> = keys[..n].iter().map(|&k| if wide { k } else { k & 0xffff_ffff }).collect();
+        let (want_keys, want_vals) = cpu::radix_sort(&used, &values[..n]);
+        let what = format!("n={n} capacity={capacity} bits={bits} wide={wide}");
+        assert_eq!(&got_val[..n], &want_vals[..], "{what}: values");
+        for i in 0..n {
+            let k = got_lo[i] as u64 | got_hi.as_ref().map_or(0, |h| (h[i] as u64) << 32);
+            assert_eq!(k, want_keys[i], "{what}: key {i}");
+        }
+    }
+
+    #[test]
+    fn sorts_like_a_stable_cpu_sort() {
+        let ctx = GpuContext::new(&GpuOptions::default()).unwrap();
+        for (i, &(n, cap, bits, wide)) in [
+            (0usize, 1usize, 32u32, false),
+            (1, 1, 32, false),
+            (1023, 1500, 32, false),
+            (1025, 1025, 12, false),
+            (5000, 7000, 64, true),
+            (70_001, 70_001, 63, true),
+            (3, 3, 64, true),
+        ]
+        .iter()
+        .enumerate()
+        {
+            check(&ctx, n, cap, bits, wide, i as u64);
+        }
+    }
+}
