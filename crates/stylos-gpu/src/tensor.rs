@@ -215,6 +215,17 @@ impl Tensor {
         self.shape[idx as usize]
     }
 
+    /// The first `rows` entries along the leading dimension, sharing the buffer (for outputs whose
+    /// size is known only after the GPU has counted them).
+    pub fn leading(&self, rows: usize) -> Result<Self> {
+        let mut shape = self.shape.clone();
+        match shape.first_mut() {
+            Some(d) if rows <= *d => *d = rows,
+            _ => return Err(GpuError::Shape(format!("cannot take {rows} rows of {:?}", self.shape))),
+        }
+        Ok(Self { buffer: self.buffer.clone(), shape, dtype: self.dtype })
+    }
+
     /// The same buffer seen with another shape of the same element count.
     pub fn reshape(&self, shape: &[usize]) -> Result<Self> {
         if numel(shape) != self.numel() {

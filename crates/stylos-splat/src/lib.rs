@@ -1,3 +1,5 @@
 //! Gaussian scenes for Stylos-rs: the scene type (structure-of-arrays on the GPU), standard 3DGS PLY
 //! read/write, cameras, voxel fusion on the GPU and the tile rasterizer.
 pub mod sort;
+pub mod fusion;
+

@@ -36,6 +36,8 @@ pub fn radix_sort(
     let hist = Tensor::zeros(ctx, &[16 * blocks], DType::U32)?;
     let placeholder = ctx.placeholder();
     let spare = |t: &Tensor| Tensor::zeros(ctx, t.shape(), DType::U32);
+    // The first pass reads the inputs, later passes alternate between two scratch sets, so the
+    // caller's tensors are never overwritten.
     let (mut lo_a, mut hi_a, mut val_a) = (lo.clone(), hi.cloned(), values.clone());
     let (mut lo_b, mut val_b) = (spare(lo)?, spare(values)?);
     let mut hi_b = match hi {
@@ -60,6 +62,16 @@ pub fn radix_sort(
         std::mem::swap(&mut lo_a, &mut lo_b);
         std::mem::swap(&mut val_a, &mut val_b);
         std::mem::swap(&mut hi_a, &mut hi_b);
+        if shift == 0 && bits > 4 {
+            // lo_b now names the inputs: replace them by a second scratch set.
+            let hi2 = match hi {
+                Some(h) => Some(spare(h)?),
+                None => None,
+            };
+            lo_b = spare(lo)?;
+            hi_b = hi2;
+            val_b = spare(values)?;
+        }
     }
     Ok(Sorted { lo: lo_a, hi: hi_a, values: val_a })
 }
@@ -100,6 +112,8 @@ mod tests {
         let used: Vec<u64> = keys[..n].iter().map(|&k| if wide { k } else { k & 0xffff_ffff }).collect();
         let (want_keys, want_vals) = cpu::radix_sort(&used, &values[..n]);
         let what = format!("n={n} capacity={capacity} bits={bits} wide={wide}");
+        assert_eq!(t_lo.to_u32_vec(ctx).unwrap(), lo, "{what}: input keys untouched");
+        assert_eq!(t_val.to_u32_vec(ctx).unwrap(), values, "{what}: input values untouched");
         assert_eq!(&got_val[..n], &want_vals[..], "{what}: values");
         for i in 0..n {
             let k = got_lo[i] as u64 | got_hi.as_ref().map_or(0, |h| (h[i] as u64) << 32);

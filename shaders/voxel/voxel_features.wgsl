@@ -1,0 +1,28 @@
+// stylos-splat: per voxel, the weighted sum Σ w_t·F_t of one group of raw point features [N, F],
+// in pixel order. Groups keep each binding under the adapter's limit.
+struct Params { channels: u32, _p0: u32, _p1: u32, _p2: u32 }
+@group(0) @binding(0) var<uniform> p: Params;
+@group(0) @binding(1) var<storage, read> count: array<u32>;
+@group(0) @binding(2) var<storage, read> start: array<u32>;
+@group(0) @binding(3) var<storage, read> sorted_point: array<u32>;
+@group(0) @binding(4) var<storage, read> weights: array<f32>;
+@group(0) @binding(5) var<storage, read> features: array<f32>;
+@group(0) @binding(6) var<storage, read_write> fused: array<f32>;
+
+@compute @workgroup_size(64)
+fn voxel_features(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u, @builtin(local_invocation_index) li: u32) {
+    let v = (wg.x + wg.y * nwg.x) * 64u + li;
+    if (v >= count[0]) {
+        return;
+    }
+    let s = start[v];
+    let e = start[v + 1u];
+    for (var c = 0u; c < p.channels; c++) {
+        var acc = 0.0;
+        for (var q = s; q < e; q++) {
+            let t = sorted_point[q];
+            acc += weights[t] * features[t * p.channels + c];
+        }
+        fused[v * p.channels + c] = acc;
+    }
+}
