@@ -4,7 +4,9 @@
 //! This facade re-exports the workspace crates:
 //! - [`gpu`]: device acquisition, tensors, the WGSL kernel registry, batched dispatch, profiling;
 //! - [`nn`]: the neural-network ops (GEMM, attention, norms, convolutions, resizes, ...), each with a
-//!   plain-Rust CPU reference.
+//!   plain-Rust CPU reference;
+//! - [`splat`]: Gaussian scenes, PLY, voxel fusion and the tile rasterizer.
 
 pub use stylos_gpu as gpu;
 pub use stylos_nn as nn;
+pub use stylos_splat as splat;

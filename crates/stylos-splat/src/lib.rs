@@ -3,3 +3,4 @@
 pub mod sort;
 pub mod fusion;
 
+pub mod raster;
