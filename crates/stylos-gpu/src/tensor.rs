@@ -35,6 +35,10 @@ impl DType {
     }
 }
 
+/// Smallest buffer behind a tensor: a runtime-sized array binding needs room for one element, and the
+/// largest element any kernel binds (a projected Gaussian) is 64 bytes.
+const MIN_BYTES: u64 = 64;
+
 /// A storage buffer with a shape and element type. Cloning shares the buffer.
 #[derive(Clone, Debug)]
 pub struct Tensor {
@@ -83,7 +87,7 @@ impl Tensor {
                 limit,
             });
         }
-        Ok(bytes.max(4))
+        Ok(bytes.max(MIN_BYTES))
     }
 
     const USAGE: wgpu::BufferUsages = wgpu::BufferUsages::STORAGE
@@ -110,11 +114,14 @@ impl Tensor {
 
     fn from_words(ctx: &GpuContext, shape: &[usize], dtype: DType, words: &[u32]) -> Result<Self> {
         Self::check_size(ctx, shape, dtype, "tensor")?;
-        let contents: &[u8] = if words.is_empty() {
-            &[0; 4]
-        } else {
-            bytemuck::cast_slice(words)
-        };
+        // Small tensors are padded so that any array binding gets at least one whole element.
+        let mut padded;
+        let mut contents: &[u8] = bytemuck::cast_slice(words);
+        if contents.len() < MIN_BYTES as usize {
+            padded = contents.to_vec();
+            padded.resize(MIN_BYTES as usize, 0);
+            contents = &padded;
+        }
         let buffer = ctx
             .device
             .create_buffer_init(&wgpu::util::BufferInitDescriptor {

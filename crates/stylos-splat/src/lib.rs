@@ -3,4 +3,8 @@
 pub mod sort;
 pub mod fusion;
 
+pub mod bounds;
+pub mod camera;
+pub mod ply;
+pub mod scene;
 pub mod raster;
