@@ -415,3 +415,16 @@ pub mod cpu {
         (rgba, depth)
     }
 }
+
+impl crate::scene::GpuGaussians {
+    /// This scene as rasterizer input (scales and w,x,y,z rotations).
+    pub fn splats(&self) -> Splats<'_> {
+        Splats {
+            means: self.means(),
+            shape: Shape::ScaleRotation { scales: self.scales(), rotations: self.rotations(), order: QuatOrder::Wxyz },
+            opacities: self.opacities(),
+            sh: self.sh(),
+            sh_degree: self.sh_degree(),
+        }
+    }
+}
