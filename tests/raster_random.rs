@@ -3,7 +3,7 @@
 //! both quaternion orders, covariance input and a background colour.
 use rand::{Rng, SeedableRng, rngs::StdRng};
 use stylos::gpu::{GpuContext, GpuOptions, Tensor};
-use stylos::splat::raster::{QuatOrder, RasterCamera, Rasterizer, Shape, Splats, cpu};
+use stylos::splat::raster::{QuatOrder, RasterCamera, RasterKernel, Rasterizer, Shape, Splats, cpu};
 
 struct Scene {
     means: Vec<[f32; 3]>,
@@ -16,7 +16,14 @@ struct Scene {
 
 fn random_scene(r: &mut StdRng, n: usize, degree: u32) -> Scene {
     let k = ((degree + 1) * (degree + 1)) as usize;
-    let mut s = Scene { means: vec![], scales: vec![], rotations: vec![], opacities: vec![], sh: vec![], degree };
+    let mut s = Scene {
+        means: vec![],
+        scales: vec![],
+        rotations: vec![],
+        opacities: vec![],
+        sh: vec![],
+        degree,
+    };
     for i in 0..n {
         let z = match i % 10 {
             0 => r.random_range(-3.0..-0.1),  // behind the camera
@@ -24,10 +31,23 @@ fn random_scene(r: &mut StdRng, n: usize, degree: u32) -> Scene {
             _ => r.random_range(0.5..8.0),
         };
         let spread = if i % 10 == 2 { 40.0 } else { 1.5 }; // some far off screen
-        s.means.push([r.random_range(-spread..spread), r.random_range(-spread..spread), z]);
-        let scale = if i % 10 == 3 { [0.0, 0.0, 0.0] } else { [r.random_range(0.01..0.4), r.random_range(0.01..0.4), r.random_range(0.001..0.4)] };
+        s.means.push([
+            r.random_range(-spread..spread),
+            r.random_range(-spread..spread),
+            z,
+        ]);
+        let scale = if i % 10 == 3 {
+            [0.0, 0.0, 0.0]
+        } else {
+            [
+                r.random_range(0.01..0.4),
+                r.random_range(0.01..0.4),
+                r.random_range(0.001..0.4),
+            ]
+        };
         s.scales.push(scale);
-        s.rotations.push(std::array::from_fn(|_| r.random_range(-1.0..1.0)));
+        s.rotations
+            .push(std::array::from_fn(|_| r.random_range(-1.0..1.0)));
         s.opacities.push(r.random_range(0.0..1.0));
         s.sh.extend((0..k * 3).map(|_| r.random_range(-0.6..0.6)));
     }
@@ -50,11 +70,23 @@ fn camera(w: u32, h: u32) -> RasterCamera {
     }
 }
 
-fn check(ctx: &GpuContext, s: &Scene, cam: &RasterCamera, order: QuatOrder, covariance: bool, bg: [f32; 3], what: &str) {
+fn check(
+    ctx: &GpuContext,
+    s: &Scene,
+    cam: &RasterCamera,
+    order: QuatOrder,
+    covariance: bool,
+    bg: [f32; 3],
+    what: &str,
+) {
     let n = s.opacities.len();
     let rotations: Vec<[f32; 4]> = match order {
         QuatOrder::Wxyz => s.rotations.clone(),
-        QuatOrder::Xyzw => s.rotations.iter().map(|q| [q[1], q[2], q[3], q[0]]).collect(),
+        QuatOrder::Xyzw => s
+            .rotations
+            .iter()
+            .map(|q| [q[1], q[2], q[3], q[0]])
+            .collect(),
     };
     // Covariances from the CPU reference's own construction, to test that input path.
     let covs: Vec<[f32; 6]> = (0..n)
@@ -63,12 +95,28 @@ fn check(ctx: &GpuContext, s: &Scene, cam: &RasterCamera, order: QuatOrder, cova
             let len = q.iter().map(|v| v * v).sum::<f32>().sqrt();
             let [w, x, y, z] = q.map(|v| v / len);
             let r = [
-                [1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)],
-                [2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)],
-                [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)],
+                [
+                    1.0 - 2.0 * (y * y + z * z),
+                    2.0 * (x * y - w * z),
+                    2.0 * (x * z + w * y),
+                ],
+                [
+                    2.0 * (x * y + w * z),
+                    1.0 - 2.0 * (x * x + z * z),
+                    2.0 * (y * z - w * x),
+                ],
+                [
+                    2.0 * (x * z - w * y),
+                    2.0 * (y * z + w * x),
+                    1.0 - 2.0 * (x * x + y * y),
+                ],
             ];
             let sc = s.scales[i];
-            let c = |a: usize, b: usize| (0..3).map(|k| r[a][k] * sc[k] * sc[k] * r[b][k]).sum::<f32>();
+            let c = |a: usize, b: usize| {
+                (0..3)
+                    .map(|k| r[a][k] * sc[k] * sc[k] * r[b][k])
+                    .sum::<f32>()
+            };
             [c(0, 0), c(0, 1), c(0, 2), c(1, 1), c(1, 2), c(2, 2)]
         })
         .collect();
@@ -77,13 +125,36 @@ fn check(ctx: &GpuContext, s: &Scene, cam: &RasterCamera, order: QuatOrder, cova
     let k = ((s.degree + 1) * (s.degree + 1)) as usize;
     let tm = up(&[n, 3], &flat(&s.means));
     let ts = up(&[n, 3], &flat(&s.scales));
-    let tq = up(&[n, 4], &rotations.iter().flatten().copied().collect::<Vec<_>>());
+    let tq = up(
+        &[n, 4],
+        &rotations.iter().flatten().copied().collect::<Vec<_>>(),
+    );
     let tc = up(&[n, 6], &covs.iter().flatten().copied().collect::<Vec<_>>());
     let to = up(&[n], &s.opacities);
     let tsh = up(&[n, k, 3], &s.sh);
-    let shape = if covariance { Shape::Covariance(&tc) } else { Shape::ScaleRotation { scales: &ts, rotations: &tq, order } };
-    let splats = Splats { means: &tm, shape, opacities: &to, sh: &tsh, sh_degree: s.degree };
-    let image = Rasterizer::new().render(ctx, &splats, cam, bg).unwrap();
+    let shape = if covariance {
+        Shape::Covariance(&tc)
+    } else {
+        Shape::ScaleRotation {
+            scales: &ts,
+            rotations: &tq,
+            order,
+        }
+    };
+    let splats = Splats {
+        means: &tm,
+        shape,
+        opacities: &to,
+        sh: &tsh,
+        sh_degree: s.degree,
+    };
+    let images: Vec<_> = [RasterKernel::Shared, RasterKernel::Direct]
+        .into_iter()
+        .map(|kernel| Rasterizer::with_kernel(kernel).render(ctx, &splats, cam, bg).unwrap())
+        .collect();
+    // The two compositing kernels run the same arithmetic in the same order.
+    assert_eq!(images[0].rgba, images[1].rgba, "{what}: shared and direct kernels differ");
+    let image = &images[0];
     let g = cpu::Gaussians {
         means: &s.means,
         scales: &s.scales,
@@ -106,24 +177,61 @@ fn check(ctx: &GpuContext, s: &Scene, cam: &RasterCamera, order: QuatOrder, cova
     let pixels = (cam.width * cam.height) as usize;
     if n >= 40 {
         let covered = (0..pixels).filter(|&i| rgba[4 * i + 3] > 0.05).count();
-        assert!(covered * 10 >= pixels, "{what}: the scene covers only {covered} of {pixels} pixels");
+        assert!(
+            covered * 10 >= pixels,
+            "{what}: the scene covers only {covered} of {pixels} pixels"
+        );
     }
-    assert!(bad * 1000 <= rgba.len(), "{what}: {bad} of {} values differ from the CPU reference", rgba.len());
-    let bad_depth = (0..pixels).filter(|&i| (image.depth[i] - depth[i]).abs() > 1e-3 + 1e-3 * depth[i].abs()).count();
-    assert!(bad_depth * 1000 <= pixels, "{what}: {bad_depth} depth values differ");
+    assert!(
+        bad * 1000 <= rgba.len(),
+        "{what}: {bad} of {} values differ from the CPU reference",
+        rgba.len()
+    );
+    let bad_depth = (0..pixels)
+        .filter(|&i| (image.depth[i] - depth[i]).abs() > 1e-3 + 1e-3 * depth[i].abs())
+        .count();
+    assert!(
+        bad_depth * 1000 <= pixels,
+        "{what}: {bad_depth} depth values differ"
+    );
 }
 
 #[test]
 fn random_scenes_match_the_cpu_reference() {
     let ctx = GpuContext::new(&GpuOptions::default()).unwrap();
     let mut r = StdRng::seed_from_u64(3);
-    for (i, &(n, degree, w, h)) in [(1usize, 0u32, 16u32, 16u32), (40, 1, 33, 17), (300, 2, 64, 48), (500, 3, 97, 61), (0, 0, 20, 20)].iter().enumerate() {
+    for (i, &(n, degree, w, h)) in [
+        (1usize, 0u32, 16u32, 16u32),
+        (40, 1, 33, 17),
+        (300, 2, 64, 48),
+        (500, 3, 97, 61),
+        (0, 0, 20, 20),
+    ]
+    .iter()
+    .enumerate()
+    {
         let s = random_scene(&mut r, n, degree);
         let cam = camera(w, h);
         let what = format!("case {i}: n={n} degree={degree} {w}x{h}");
         check(&ctx, &s, &cam, QuatOrder::Wxyz, false, [0.0; 3], &what);
-        check(&ctx, &s, &cam, QuatOrder::Xyzw, false, [0.2, 0.5, 0.9], &format!("{what} xyzw + background"));
-        check(&ctx, &s, &cam, QuatOrder::Wxyz, true, [0.0; 3], &format!("{what} covariance input"));
+        check(
+            &ctx,
+            &s,
+            &cam,
+            QuatOrder::Xyzw,
+            false,
+            [0.2, 0.5, 0.9],
+            &format!("{what} xyzw + background"),
+        );
+        check(
+            &ctx,
+            &s,
+            &cam,
+            QuatOrder::Wxyz,
+            true,
+            [0.0; 3],
+            &format!("{what} covariance input"),
+        );
     }
 }
 
@@ -132,10 +240,27 @@ fn bad_inputs_are_errors() {
     let ctx = GpuContext::new(&GpuOptions::default()).unwrap();
     let t = |shape: &[usize]| Tensor::zeros(&ctx, shape, stylos::gpu::DType::F32).unwrap();
     let (m, s, q, o, sh) = (t(&[2, 3]), t(&[2, 3]), t(&[2, 4]), t(&[2]), t(&[2, 4, 3]));
-    let shape = Shape::ScaleRotation { scales: &s, rotations: &q, order: QuatOrder::Wxyz };
-    let wrong_degree = Splats { means: &m, shape, opacities: &o, sh: &sh, sh_degree: 2 };
-    assert!(Rasterizer::new().render(&ctx, &wrong_degree, &camera(8, 8), [0.0; 3]).is_err());
-    let ok = Splats { sh_degree: 1, ..wrong_degree };
+    let shape = Shape::ScaleRotation {
+        scales: &s,
+        rotations: &q,
+        order: QuatOrder::Wxyz,
+    };
+    let wrong_degree = Splats {
+        means: &m,
+        shape,
+        opacities: &o,
+        sh: &sh,
+        sh_degree: 2,
+    };
+    assert!(
+        Rasterizer::new()
+            .render(&ctx, &wrong_degree, &camera(8, 8), [0.0; 3])
+            .is_err()
+    );
+    let ok = Splats {
+        sh_degree: 1,
+        ..wrong_degree
+    };
     let mut cam = camera(8, 8);
     cam.fx = f32::NAN;
     assert!(Rasterizer::new().render(&ctx, &ok, &cam, [0.0; 3]).is_err());

@@ -4,7 +4,7 @@ struct Projected {
     xy: vec2f,
     depth: f32,
     opacity: f32,
-    // Inverse 2D covariance [[a, b], [b, c]] as (a, b, c, _).
+    // Inverse 2D covariance [[a, b], [b, c]] as (a, b, c), and w = ln(255·opacity).
     conic: vec4f,
     color: vec4f,
     // Tiles covered: [min.x, min.y, max.x, max.y), empty when culled.

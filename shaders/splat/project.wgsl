@@ -165,7 +165,8 @@ fn project(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u
     out.xy = xy;
     out.depth = p.z;
     out.opacity = opacity;
-    out.conic = vec4f(c / det, -b / det, a / det, 0.0);
+    // w: ln(255·opacity), the σ beyond which α < 1/255, so rasterizers can skip exp there.
+    out.conic = vec4f(c / det, -b / det, a / det, log(255.0 * opacity));
     out.color = vec4f(sh_color(g, dir), 0.0);
     out.rect = vec4u(vec2u(lo), vec2u(hi));
     projected[g] = out;

@@ -59,7 +59,8 @@ fn rasterize(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_id) lid
             let d = g.xy - pixel;
             let co = conics[j];
             let sigma = 0.5 * (co.x * d.x * d.x + co.z * d.y * d.y) + co.y * d.x * d.y;
-            if (sigma < 0.0) {
+            // σ < 0, or α certainly under 1/255 (a margin keeps the exact test below authoritative).
+            if (sigma < 0.0 || sigma > co.w + 1e-3) {
                 continue;
             }
             let alpha = min(0.999, g.z * exp(-sigma));

@@ -34,8 +34,19 @@ impl RasterCamera {
     }
 
     fn validate(&self) -> Result<()> {
-        let finite = self.world_to_camera.iter().flatten().chain([&self.fx, &self.fy, &self.cx, &self.cy]).all(|v| v.is_finite());
-        if !finite || self.fx <= 0.0 || self.fy <= 0.0 || self.width == 0 || self.height == 0 || !(self.near < self.far) {
+        let finite = self
+            .world_to_camera
+            .iter()
+            .flatten()
+            .chain([&self.fx, &self.fy, &self.cx, &self.cy])
+            .all(|v| v.is_finite());
+        if !finite
+            || self.fx <= 0.0
+            || self.fy <= 0.0
+            || self.width == 0
+            || self.height == 0
+            || !(self.near < self.far)
+        {
             return Err(GpuError::Shape(format!("invalid camera: {self:?}")));
         }
         Ok(())
@@ -56,7 +67,11 @@ pub enum QuatOrder {
 #[derive(Clone, Copy, Debug)]
 pub enum Shape<'a> {
     /// Linear scales `[N, 3]` and quaternions `[N, 4]` (normalised in the kernel).
-    ScaleRotation { scales: &'a Tensor, rotations: &'a Tensor, order: QuatOrder },
+    ScaleRotation {
+        scales: &'a Tensor,
+        rotations: &'a Tensor,
+        order: QuatOrder,
+    },
     /// Symmetric covariances `[N, 6]` as (xx, xy, xz, yy, yz, zz).
     Covariance(&'a Tensor),
 }
@@ -82,20 +97,32 @@ impl Splats<'_> {
     fn validate(&self) -> Result<()> {
         let n = self.len();
         let k = ((self.sh_degree + 1) * (self.sh_degree + 1)) as usize;
-        let mut checks: Vec<(&Tensor, Vec<usize>, &str)> = vec![(self.means, vec![n, 3], "means"), (self.sh, vec![n, k, 3], "SH coefficients")];
+        let mut checks: Vec<(&Tensor, Vec<usize>, &str)> = vec![
+            (self.means, vec![n, 3], "means"),
+            (self.sh, vec![n, k, 3], "SH coefficients"),
+        ];
         match self.shape {
-            Shape::ScaleRotation { scales, rotations, .. } => {
+            Shape::ScaleRotation {
+                scales, rotations, ..
+            } => {
                 checks.push((scales, vec![n, 3], "scales"));
                 checks.push((rotations, vec![n, 4], "rotations"));
             }
             Shape::Covariance(c) => checks.push((c, vec![n, 6], "covariances")),
         }
         if self.sh_degree > 3 {
-            return Err(GpuError::Shape(format!("SH degree {} (at most 3)", self.sh_degree)));
+            return Err(GpuError::Shape(format!(
+                "SH degree {} (at most 3)",
+                self.sh_degree
+            )));
         }
         for (t, shape, what) in checks {
             if t.shape() != shape.as_slice() || t.dtype() != DType::F32 {
-                return Err(GpuError::Shape(format!("{what}: {:?} {:?}, expected f32 {shape:?}", t.shape(), t.dtype())));
+                return Err(GpuError::Shape(format!(
+                    "{what}: {:?} {:?}, expected f32 {shape:?}",
+                    t.shape(),
+                    t.dtype()
+                )));
             }
         }
         Ok(())
@@ -119,10 +146,23 @@ pub struct Image {
     pub depth: Vec<f32>,
 }
 
+/// Which compositing kernel runs. Both give the same image.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum RasterKernel {
+    /// `Direct` on CPU adapters (lavapipe), `Shared` elsewhere.
+    #[default]
+    Auto,
+    /// Gaussians staged 256 at a time in workgroup memory (the usual GPU design).
+    Shared,
+    /// No workgroup memory or barriers; each pixel walks its tile's list (faster on CPU drivers).
+    Direct,
+}
+
 /// Renders Gaussians; keeps the intersection capacity between frames.
 #[derive(Debug, Default)]
 pub struct Rasterizer {
     capacity: usize,
+    pub kernel: RasterKernel,
 }
 
 const TILE: u32 = 16;
@@ -132,8 +172,18 @@ impl Rasterizer {
         Self::default()
     }
 
+    pub fn with_kernel(kernel: RasterKernel) -> Self {
+        Self { kernel, ..Self::default() }
+    }
+
     /// Records one frame into `b`. Nothing is read back.
-    pub fn record(&mut self, b: &mut Batch, splats: &Splats, camera: &RasterCamera, background: [f32; 3]) -> Result<Frame> {
+    pub fn record(
+        &mut self,
+        b: &mut Batch,
+        splats: &Splats,
+        camera: &RasterCamera,
+        background: [f32; 3],
+    ) -> Result<Frame> {
         splats.validate()?;
         camera.validate()?;
         let ctx = b.ctx();
@@ -161,46 +211,118 @@ impl Rasterizer {
             Shape::Covariance(_) => (1u32, 0u32),
             Shape::ScaleRotation { order, .. } => (0, (order == QuatOrder::Xyzw) as u32),
         };
-        let mut words: Vec<u32> = m.iter().flatten().chain(&[c[0], c[1], c[2], 0.0]).map(|v| v.to_bits()).collect();
+        let mut words: Vec<u32> = m
+            .iter()
+            .flatten()
+            .chain(&[c[0], c[1], c[2], 0.0])
+            .map(|v| v.to_bits())
+            .collect();
         words.extend([camera.fx, camera.fy, camera.cx, camera.cy].map(f32::to_bits));
         words.extend([w, h, camera.near.to_bits(), camera.far.to_bits()]);
-        words.extend([n as u32, splats.sh_degree, cov_input, quat_xyzw, tiles_x, tiles_y, 0, 0]);
+        words.extend([
+            n as u32,
+            splats.sh_degree,
+            cov_input,
+            quat_xyzw,
+            tiles_x,
+            tiles_y,
+            0,
+            0,
+        ]);
         let placeholder = ctx.placeholder();
         let (scales, rotations, covariances) = match splats.shape {
-            Shape::ScaleRotation { scales, rotations, .. } => (scales, rotations, &placeholder),
+            Shape::ScaleRotation {
+                scales, rotations, ..
+            } => (scales, rotations, &placeholder),
             Shape::Covariance(cv) => (&placeholder, &placeholder, cv),
         };
         let k = |file: &str, entry: &str| ctx.kernel(file, entry, &[]);
         b.dispatch(
             &*k("splat/project.wgsl", "project")?,
             bytemuck::cast_slice(&words),
-            &[splats.means, scales, rotations, covariances, splats.opacities, splats.sh, &projected, &tile_counts],
+            &[
+                splats.means,
+                scales,
+                rotations,
+                covariances,
+                splats.opacities,
+                splats.sh,
+                &projected,
+                &tile_counts,
+            ],
             Grid::cover(n as u64, 256),
         )?;
         let p = [n as u32, cap as u32, 0, 0];
-        b.dispatch(&*k("splat/scan.wgsl", "scan")?, bytemuck::cast_slice(&p), &[&tile_counts, &offsets, &sizes], Grid::xyz(1, 1, 1))?;
+        b.dispatch(
+            &*k("splat/scan.wgsl", "scan")?,
+            bytemuck::cast_slice(&p),
+            &[&tile_counts, &offsets, &sizes],
+            Grid::xyz(1, 1, 1),
+        )?;
         let p = [n as u32, cap as u32, tiles_x, 0];
-        b.dispatch(&*k("splat/emit.wgsl", "emit")?, bytemuck::cast_slice(&p), &[&projected, &offsets, &key_lo, &key_hi, &values], Grid::cover(n as u64, 256))?;
+        b.dispatch(
+            &*k("splat/emit.wgsl", "emit")?,
+            bytemuck::cast_slice(&p),
+            &[&projected, &offsets, &key_lo, &key_hi, &values],
+            Grid::cover(n as u64, 256),
+        )?;
         // Depth bits below, tile index above: only as many tile bits as there are tiles.
         let tile_bits = u32::BITS - (tiles_x * tiles_y).leading_zeros();
-        let sorted = radix_sort(b, &key_lo, Some(&key_hi), &values, &sizes, 32 + tile_bits.max(1))?;
-        let sorted_tiles = sorted.hi.as_ref().ok_or_else(|| GpuError::Shape("64-bit sort lost its high keys".into()))?;
+        let sorted = radix_sort(
+            b,
+            &key_lo,
+            Some(&key_hi),
+            &values,
+            &sizes,
+            32 + tile_bits.max(1),
+        )?;
+        let sorted_tiles = sorted
+            .hi
+            .as_ref()
+            .ok_or_else(|| GpuError::Shape("64-bit sort lost its high keys".into()))?;
         let args = b.indirect_args(&sizes, 0, 256)?;
-        b.dispatch_indirect(&*k("splat/tile_ranges.wgsl", "tile_ranges")?, &[0; 16], &[&sizes, sorted_tiles, &ranges], &args, 0)?;
+        b.dispatch_indirect(
+            &*k("splat/tile_ranges.wgsl", "tile_ranges")?,
+            &[0; 16],
+            &[&sizes, sorted_tiles, &ranges],
+            &args,
+            0,
+        )?;
         let mut p: Vec<u32> = vec![w, h, tiles_x, 0];
         p.extend(background.iter().chain(&[0.0]).map(|v| v.to_bits()));
+        let direct = match self.kernel {
+            RasterKernel::Auto => ctx.adapter_info.device_type == stylos_gpu::wgpu::DeviceType::Cpu,
+            RasterKernel::Direct => true,
+            RasterKernel::Shared => false,
+        };
+        let (file, entry) = if direct {
+            ("splat/rasterize_direct.wgsl", "rasterize_direct")
+        } else {
+            ("splat/rasterize.wgsl", "rasterize")
+        };
         b.dispatch(
-            &*k("splat/rasterize.wgsl", "rasterize")?,
+            &*k(file, entry)?,
             bytemuck::cast_slice(&p),
             &[&ranges, &sorted.values, &projected, &rgba, &depth],
             Grid::xyz(tiles_x, tiles_y, 1),
         )?;
-        Ok(Frame { rgba, depth, sizes, capacity: cap })
+        Ok(Frame {
+            rgba,
+            depth,
+            sizes,
+            capacity: cap,
+        })
     }
 
     /// Renders and reads the frame back; when the intersections did not fit, grows and renders again.
     #[cfg(not(target_arch = "wasm32"))]
-    pub fn render(&mut self, ctx: &GpuContext, splats: &Splats, camera: &RasterCamera, background: [f32; 3]) -> Result<Image> {
+    pub fn render(
+        &mut self,
+        ctx: &GpuContext,
+        splats: &Splats,
+        camera: &RasterCamera,
+        background: [f32; 3],
+    ) -> Result<Image> {
         loop {
             let mut b = Batch::new(ctx);
             let frame = self.record(&mut b, splats, camera, background)?;
@@ -209,8 +331,16 @@ impl Rasterizer {
             let needed = frame.sizes.to_u32_vec(ctx)?[1] as usize;
             if needed <= frame.capacity {
                 let mut out = out.into_iter();
-                let (rgba, depth) = (out.next().unwrap_or_default(), out.next().unwrap_or_default());
-                return Ok(Image { width: camera.width, height: camera.height, rgba, depth });
+                let (rgba, depth) = (
+                    out.next().unwrap_or_default(),
+                    out.next().unwrap_or_default(),
+                );
+                return Ok(Image {
+                    width: camera.width,
+                    height: camera.height,
+                    rgba,
+                    depth,
+                });
             }
             let max_entries = (ctx.max_binding_bytes() / 4) as usize;
             if needed > max_entries {
@@ -275,11 +405,27 @@ pub mod cpu {
             QuatOrder::Xyzw => [q[3], q[0], q[1], q[2]],
         };
         let len = (w * w + x * x + y * y + z * z).sqrt();
-        let [w, x, y, z] = if len > 0.0 { [w / len, x / len, y / len, z / len] } else { [1.0, 0.0, 0.0, 0.0] };
+        let [w, x, y, z] = if len > 0.0 {
+            [w / len, x / len, y / len, z / len]
+        } else {
+            [1.0, 0.0, 0.0, 0.0]
+        };
         let r = [
-            [1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)],
-            [2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)],
-            [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)],
+            [
+                1.0 - 2.0 * (y * y + z * z),
+                2.0 * (x * y - w * z),
+                2.0 * (x * z + w * y),
+            ],
+            [
+                2.0 * (x * y + w * z),
+                1.0 - 2.0 * (x * x + z * z),
+                2.0 * (y * z - w * x),
+            ],
+            [
+                2.0 * (x * z - w * y),
+                2.0 * (y * z + w * x),
+                1.0 - 2.0 * (x * x + y * y),
+            ],
         ];
         let s = g.scales[i].map(|v| v as f64);
         let m: M3 = std::array::from_fn(|a| std::array::from_fn(|b| r[a][b] * s[b]));
@@ -309,7 +455,9 @@ pub mod cpu {
             1.445305721320277 * z * (xx - yy),
             -0.5900435899266435 * x * (xx - 3.0 * yy),
         ];
-        std::array::from_fn(|ch| ((0..per).map(|k| basis[k] * coeff(k, ch)).sum::<f64>() + 0.5).max(0.0))
+        std::array::from_fn(|ch| {
+            ((0..per).map(|k| basis[k] * coeff(k, ch)).sum::<f64>() + 0.5).max(0.0)
+        })
     }
 
     struct Projected {
@@ -324,19 +472,31 @@ pub mod cpu {
     fn project(g: &Gaussians, i: usize, cam: &RasterCamera) -> Option<Projected> {
         let m = cam.world_to_camera.map(|r| r.map(|v| v as f64));
         let mean = g.means[i].map(|v| v as f64);
-        let p: [f64; 3] = std::array::from_fn(|r| m[r][0] * mean[0] + m[r][1] * mean[1] + m[r][2] * mean[2] + m[r][3]);
+        let p: [f64; 3] = std::array::from_fn(|r| {
+            m[r][0] * mean[0] + m[r][1] * mean[1] + m[r][2] * mean[2] + m[r][3]
+        });
         let opacity = g.opacities[i] as f64;
         if !(p[2] > cam.near as f64 && p[2] < cam.far as f64) || !(opacity >= 1.0 / 255.0) {
             return None;
         }
         let (fx, fy, cx, cy) = (cam.fx as f64, cam.fy as f64, cam.cx as f64, cam.cy as f64);
         let (w, h) = (cam.width as f64, cam.height as f64);
-        let lim_x = (cx / fx + 0.3 * w / (2.0 * fx), (w - cx) / fx + 0.3 * w / (2.0 * fx));
-        let lim_y = (cy / fy + 0.3 * h / (2.0 * fy), (h - cy) / fy + 0.3 * h / (2.0 * fy));
+        let lim_x = (
+            cx / fx + 0.3 * w / (2.0 * fx),
+            (w - cx) / fx + 0.3 * w / (2.0 * fx),
+        );
+        let lim_y = (
+            cy / fy + 0.3 * h / (2.0 * fy),
+            (h - cy) / fy + 0.3 * h / (2.0 * fy),
+        );
         let z = p[2];
         let tx = z * (p[0] / z).clamp(-lim_x.0, lim_x.1);
         let ty = z * (p[1] / z).clamp(-lim_y.0, lim_y.1);
-        let j = [[fx / z, 0.0, -fx * tx / (z * z)], [0.0, fy / z, -fy * ty / (z * z)], [0.0; 3]];
+        let j = [
+            [fx / z, 0.0, -fx * tx / (z * z)],
+            [0.0, fy / z, -fy * ty / (z * z)],
+            [0.0; 3],
+        ];
         let rot: M3 = std::array::from_fn(|r| [m[r][0], m[r][1], m[r][2]]);
         let t = mul(&j, &rot);
         let cov = mul(&mul(&t, &covariance(g, i)), &transpose(&t));
@@ -351,7 +511,10 @@ pub mod cpu {
         if xy[0] + r[0] <= 0.0 || xy[0] - r[0] >= w || xy[1] + r[1] <= 0.0 || xy[1] - r[1] >= h {
             return None;
         }
-        let (tiles_x, tiles_y) = (cam.width.div_ceil(16) as i64, cam.height.div_ceil(16) as i64);
+        let (tiles_x, tiles_y) = (
+            cam.width.div_ceil(16) as i64,
+            cam.height.div_ceil(16) as i64,
+        );
         let rect = [
             (((xy[0] - r[0]) / 16.0).floor() as i64).clamp(0, tiles_x),
             (((xy[1] - r[1]) / 16.0).floor() as i64).clamp(0, tiles_y),
@@ -365,12 +528,21 @@ pub mod cpu {
         let d = [mean[0] - cc[0], mean[1] - cc[1], mean[2] - cc[2]];
         let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
         let color = sh_color(g, i, d.map(|v| v / len));
-        Some(Projected { xy, depth: z, opacity, conic: [c / det, -b / det, a / det], color, rect })
+        Some(Projected {
+            xy,
+            depth: z,
+            opacity,
+            conic: [c / det, -b / det, a / det],
+            color,
+            rect,
+        })
     }
 
     /// RGBA `[H·W·4]` (premultiplied over `background`) and depth `[H·W]`.
     pub fn render(g: &Gaussians, cam: &RasterCamera, background: [f32; 3]) -> (Vec<f32>, Vec<f32>) {
-        let mut list: Vec<(usize, Projected)> = (0..g.opacities.len()).filter_map(|i| project(g, i, cam).map(|p| (i, p))).collect();
+        let mut list: Vec<(usize, Projected)> = (0..g.opacities.len())
+            .filter_map(|i| project(g, i, cam).map(|p| (i, p)))
+            .collect();
         list.sort_by(|a, b| a.1.depth.total_cmp(&b.1.depth).then(a.0.cmp(&b.0)));
         let (w, h) = (cam.width as usize, cam.height as usize);
         let mut rgba = vec![0.0; w * h * 4];
@@ -386,7 +558,8 @@ pub mod cpu {
                         continue;
                     }
                     let d = [p.xy[0] - (px as f64 + 0.5), p.xy[1] - (py as f64 + 0.5)];
-                    let sigma = 0.5 * (p.conic[0] * d[0] * d[0] + p.conic[2] * d[1] * d[1]) + p.conic[1] * d[0] * d[1];
+                    let sigma = 0.5 * (p.conic[0] * d[0] * d[0] + p.conic[2] * d[1] * d[1])
+                        + p.conic[1] * d[0] * d[1];
                     if sigma < 0.0 {
                         continue;
                     }
@@ -421,7 +594,11 @@ impl crate::scene::GpuGaussians {
     pub fn splats(&self) -> Splats<'_> {
         Splats {
             means: self.means(),
-            shape: Shape::ScaleRotation { scales: self.scales(), rotations: self.rotations(), order: QuatOrder::Wxyz },
+            shape: Shape::ScaleRotation {
+                scales: self.scales(),
+                rotations: self.rotations(),
+                order: QuatOrder::Wxyz,
+            },
             opacities: self.opacities(),
             sh: self.sh(),
             sh_degree: self.sh_degree(),
