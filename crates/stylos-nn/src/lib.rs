@@ -5,10 +5,15 @@
 //! tensors; nothing is read back until the caller asks.
 
 pub mod activation;
+pub mod channels;
+pub mod conv2d;
+pub mod conv_transpose;
 pub mod elementwise;
+pub mod instance_norm;
 pub mod layernorm;
 pub mod linear;
 mod params;
+pub mod resize;
 pub mod softmax;
 #[cfg(not(target_arch = "wasm32"))]
 #[doc(hidden)]

@@ -1,0 +1,1014 @@
+//! 2-D convolution of NCHW tensors: any kernel size, stride, per-side zero or reflect padding, groups
+//! (depthwise included), optional bias and a fused activation.
+//!
+//! Each kernel computes several outputs per invocation so that every lane-varying load feeds several
+//! multiply-adds (what lavapipe rewards; see PLATFORM.md):
+//! * 1×1, stride 1, unpadded, planes of a multiple of 4 pixels: read in place as vec4s, 16 output
+//!   channels × 8 pixels per invocation.
+//!
+//! The others read a padded copy of the input (made per chunk of images so that it fits a binding),
+//! which keeps bounds checks out of the inner loops:
+//! * 3×3, stride 1, no groups: 8 output channels × 2 rows × 8 pixels, the input row window loaded as
+//!   vec4s once for all three kernel columns;
+//! * any other kernel, stride or grouping with at least 3 output channels per group: 16 output
+//!   channels × 8 pixels;
+//! * at most 2 output channels per group (depthwise): one channel × 8 pixels.
+//!
+//! A direct kernel with one output per invocation and the padding computed inline is the fallback when
+//! a single padded image would not fit a binding.
+use stylos_gpu::{Batch, DType, GpuError, Grid, Result, Tensor};
+
+use crate::{activation::Activation, params::Params};
+
+/// How padded positions are filled.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum PadMode {
+    #[default]
+    Zero,
+    /// As PyTorch's `ReflectionPad2d`: mirrored about the edge, the edge itself not repeated. Each pad
+    /// must be smaller than its axis.
+    Reflect,
+}
+
+/// Padding per side, in pixels.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct Padding {
+    pub top: usize,
+    pub bottom: usize,
+    pub left: usize,
+    pub right: usize,
+}
+
+impl Padding {
+    pub fn new(top: usize, bottom: usize, left: usize, right: usize) -> Self {
+        Self {
+            top,
+            bottom,
+            left,
+            right,
+        }
+    }
+
+    /// The same pad on all four sides.
+    pub fn uniform(p: usize) -> Self {
+        Self::new(p, p, p, p)
+    }
+}
+
+/// Everything about a convolution except its tensors.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Conv2dOptions {
+    /// (vertical, horizontal) stride.
+    pub stride: (usize, usize),
+    pub padding: Padding,
+    pub mode: PadMode,
+    /// Input and output channels split into this many independent groups (`groups = C_in = C_out`
+    /// is a depthwise convolution).
+    pub groups: usize,
+    pub activation: Activation,
+}
+
+impl Default for Conv2dOptions {
+    fn default() -> Self {
+        Self {
+            stride: (1, 1),
+            padding: Padding::default(),
+            mode: PadMode::Zero,
+            groups: 1,
+            activation: Activation::None,
+        }
+    }
+}
+
+impl Conv2dOptions {
+    /// Stride `s` both ways and pad `p` on every side, zero padding, no groups, no activation.
+    pub fn new(stride: usize, pad: usize) -> Self {
+        Self {
+            stride: (stride, stride),
+            padding: Padding::uniform(pad),
+            ..Self::default()
+        }
+    }
+
+    pub fn with_mode(mut self, mode: PadMode) -> Self {
+        self.mode = mode;
+        self
+    }
+
+    pub fn with_groups(mut self, groups: usize) -> Self {
+        self.groups = groups;
+        self
+    }
+
+    pub fn with_activation(mut self, activation: Activation) -> Self {
+        self.activation = activation;
+        self
+    }
+
+    /// The output's (height, width) for an `h`×`w` input and a `kh`×`kw` kernel.
+    pub fn output_hw(&self, h: usize, w: usize, kh: usize, kw: usize) -> Result<(usize, usize)> {
+        let (sy, sx) = self.stride;
+        if sy == 0 || sx == 0 {
+            return Err(GpuError::Shape("conv2d stride must be at least 1".into()));
+        }
+        let pad = self.padding;
+        if self.mode == PadMode::Reflect
+            && (pad.top >= h || pad.bottom >= h || pad.left >= w || pad.right >= w)
+        {
+            return Err(GpuError::Shape(format!(
+                "reflect padding {pad:?} needs every pad smaller than the input's {h}x{w}"
+            )));
+        }
+        let (hp, wp) = (h + pad.top + pad.bottom, w + pad.left + pad.right);
+        if kh == 0 || kw == 0 || hp < kh || wp < kw {
+            return Err(GpuError::Shape(format!(
+                "a {kh}x{kw} kernel does not fit the padded {hp}x{wp} input"
+            )));
+        }
+        Ok(((hp - kh) / sy + 1, (wp - kw) / sx + 1))
+    }
+}
+
+/// Which kernel runs a convolution.
+#[doc(hidden)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ConvPath {
+    /// The fastest kernel that handles the case.
+    Auto,
+    /// Always the direct one-output-per-invocation kernel.
+    General,
+}
+
+/// Output channels per invocation of the tiled 3×3 kernel (its WGSL is written for this value).
+const TILE_M: usize = 8;
+/// Output channels per invocation of the blocked kernel (its WGSL is written for this value).
+const BLOCKED_M: usize = 16;
+/// Output rows per invocation of the tiled 3×3 kernel.
+const TILE_R: usize = 2;
+/// Pixels per row per invocation (two vec4s) of every padded-input kernel.
+const TILE_P: usize = 8;
+/// Output channels per invocation of the 1×1 kernel (its WGSL is written for this value).
+const POINTWISE_M: usize = 16;
+/// Pixels per invocation of the 1×1 kernel.
+const POINTWISE_P: usize = 8;
+/// Invocations per workgroup of every blocked kernel.
+const TILE_WG: usize = 64;
+
+/// Validated sizes of one convolution.
+#[derive(Clone, Copy, Debug)]
+struct Shape {
+    n: usize,
+    cin: usize,
+    h: usize,
+    w: usize,
+    cout: usize,
+    kh: usize,
+    kw: usize,
+    ho: usize,
+    wo: usize,
+}
+
+impl Shape {
+    fn new(x: [usize; 4], weight: [usize; 4], o: &Conv2dOptions) -> Result<Self> {
+        let ([n, cin, h, w], [cout, cin_g, kh, kw]) = (x, weight);
+        let g = o.groups;
+        if g == 0 || cin % g != 0 || cout % g != 0 || cin_g * g != cin || cin == 0 || cout == 0 {
+            return Err(GpuError::Shape(format!(
+                "conv2d with {g} groups cannot take input {x:?} and weights {weight:?}"
+            )));
+        }
+        if h == 0 || w == 0 {
+            return Err(GpuError::Shape(format!("conv2d input {x:?} has no pixels")));
+        }
+        let (ho, wo) = o.output_hw(h, w, kh, kw)?;
+        Ok(Shape {
+            n,
+            cin,
+            h,
+            w,
+            cout,
+            kh,
+            kw,
+            ho,
+            wo,
+        })
+    }
+}
+
+fn check(x: &Tensor, weight: &Tensor, bias: Option<&Tensor>, o: &Conv2dOptions) -> Result<Shape> {
+    x.expect_dtype(DType::F32, "conv2d input")?;
+    weight.expect_dtype(DType::F32, "conv2d weight")?;
+    let (&[n, cin, h, w], &[cout, cin_g, kh, kw]) = (x.shape(), weight.shape()) else {
+        return Err(GpuError::Shape(format!(
+            "conv2d needs an NCHW input and [C_out, C_in/groups, kh, kw] weights, got {:?} and {:?}",
+            x.shape(),
+            weight.shape()
+        )));
+    };
+    if let Some(b) = bias {
+        b.expect_dtype(DType::F32, "conv2d bias")?;
+        if b.shape() != [cout] {
+            return Err(GpuError::Shape(format!(
+                "conv2d bias must be [{cout}], got {:?}",
+                b.shape()
+            )));
+        }
+    }
+    Shape::new([n, cin, h, w], [cout, cin_g, kh, kw], o)
+}
+
+/// `act(conv(x, weight) + bias)`. `x` is `[N, C_in, H, W]`, `weight` `[C_out, C_in/groups, kh, kw]`,
+/// `bias` `[C_out]`; the result is `[N, C_out, H_out, W_out]`.
+pub fn conv2d(
+    b: &mut Batch,
+    x: &Tensor,
+    weight: &Tensor,
+    bias: Option<&Tensor>,
+    o: &Conv2dOptions,
+) -> Result<Tensor> {
+    conv2d_with_path(b, x, weight, bias, o, ConvPath::Auto)
+}
+
+/// [`conv2d`] with the kernel chosen by the caller (for tests and benchmarks).
+#[doc(hidden)]
+pub fn conv2d_with_path(
+    b: &mut Batch,
+    x: &Tensor,
+    weight: &Tensor,
+    bias: Option<&Tensor>,
+    o: &Conv2dOptions,
+    path: ConvPath,
+) -> Result<Tensor> {
+    let limit = b.ctx().max_binding_bytes();
+    conv2d_impl(b, x, weight, bias, o, path, limit)
+}
+
+fn conv2d_impl(
+    b: &mut Batch,
+    x: &Tensor,
+    weight: &Tensor,
+    bias: Option<&Tensor>,
+    o: &Conv2dOptions,
+    path: ConvPath,
+    chunk_limit: u64,
+) -> Result<Tensor> {
+    let s = check(x, weight, bias, o)?;
+    let out = Tensor::zeros(b.ctx(), &[s.n, s.cout, s.ho, s.wo], DType::F32)?;
+    if s.n == 0 {
+        return Ok(out);
+    }
+    let done = path == ConvPath::Auto
+        && (conv_pointwise(b, x, weight, bias, o, &s, &out)?
+            || conv_padded(b, x, weight, bias, o, &s, &out, chunk_limit)?);
+    if !done {
+        conv_general(b, x, weight, bias, o, &s, &out)?;
+    }
+    Ok(out)
+}
+
+fn conv_general(
+    b: &mut Batch,
+    x: &Tensor,
+    weight: &Tensor,
+    bias: Option<&Tensor>,
+    o: &Conv2dOptions,
+    s: &Shape,
+    out: &Tensor,
+) -> Result<()> {
+    let k = b.ctx().kernel("nn/conv2d.wgsl", "conv2d", &[])?;
+    let total = out.numel();
+    let params = Params::new()
+        .u(s.cin)
+        .u(s.h)
+        .u(s.w)
+        .u(s.cout)
+        .u(s.ho)
+        .u(s.wo)
+        .u(s.kh)
+        .u(s.kw)
+        .u(o.stride.0)
+        .u(o.stride.1)
+        .u(o.padding.top)
+        .u(o.padding.left)
+        .u(s.cin / o.groups)
+        .u(s.cout / o.groups)
+        .u((o.mode == PadMode::Reflect) as usize)
+        .u(bias.is_some() as usize)
+        .u(o.activation.code() as usize)
+        .u(total);
+    let placeholder = b.ctx().placeholder();
+    let bias = bias.unwrap_or(&placeholder);
+    b.dispatch(
+        &k,
+        params.bytes(),
+        &[x, weight, bias, out],
+        Grid::cover(total as u64, 256),
+    )
+}
+
+/// Packs `weight` into blocks of `m` output channels per group, `[groups][ncob][cin_g][taps][m]`.
+fn pack_weights(b: &mut Batch, weight: &Tensor, groups: usize, m: usize) -> Result<Tensor> {
+    let &[cout, cin_g, kh, kw] = weight.shape() else {
+        return Err(GpuError::Shape(format!(
+            "conv2d weights must be 4-D, got {:?}",
+            weight.shape()
+        )));
+    };
+    let (cout_g, taps) = (cout / groups, kh * kw);
+    let layout = PackLayout {
+        groups,
+        cout_g,
+        cin_g,
+        taps,
+        g_stride: cout_g * cin_g * taps,
+        co_stride: cin_g * taps,
+        ci_stride: taps,
+    };
+    pack_strided(b, weight, &layout, m)
+}
+
+/// Where the weight of (group, channel within the group, input channel, tap) lies in the source.
+pub(crate) struct PackLayout {
+    pub groups: usize,
+    pub cout_g: usize,
+    pub cin_g: usize,
+    pub taps: usize,
+    pub g_stride: usize,
+    pub co_stride: usize,
+    pub ci_stride: usize,
+}
+
+/// Packs weights described by `l` into `[groups][ncob][cin_g][taps][m]`, zero-filling channels past
+/// each group's end.
+pub(crate) fn pack_strided(
+    b: &mut Batch,
+    weight: &Tensor,
+    l: &PackLayout,
+    m: usize,
+) -> Result<Tensor> {
+    let ncob = l.cout_g.div_ceil(m);
+    let len = l.groups * ncob * m * l.cin_g * l.taps;
+    let packed = Tensor::zeros(b.ctx(), &[len], DType::F32)?;
+    let k = b.ctx().kernel("nn/conv2d_pack.wgsl", "pack", &[])?;
+    let params = Params::new()
+        .u(l.cout_g)
+        .u(l.cin_g)
+        .u(l.taps)
+        .u(m)
+        .u(ncob)
+        .u(len / m)
+        .u(l.g_stride)
+        .u(l.co_stride)
+        .u(l.ci_stride);
+    b.dispatch(
+        &k,
+        params.bytes(),
+        &[weight, &packed],
+        Grid::cover((len / m) as u64, 256),
+    )?;
+    Ok(packed)
+}
+
+/// Workgroups for `n` images of `items` invocations × `nblk` channel blocks, as `conv_work` in
+/// shaders/nn/common/conv_work.wgsl splits them.
+pub(crate) fn work_groups(n: usize, items: usize, nblk: usize) -> u64 {
+    let span = items.clamp(1, TILE_WG);
+    (n * items.div_ceil(TILE_WG) * nblk.div_ceil(TILE_WG / span)) as u64
+}
+
+/// Records the 1×1 kernel, which reads the input in place; `Ok(false)` when the case is not a
+/// stride-1 unpadded 1×1 convolution on planes of a multiple of 4 pixels with at least 3 output
+/// channels per group, or the packed weights would not fit a binding.
+#[allow(clippy::too_many_arguments)]
+fn conv_pointwise(
+    b: &mut Batch,
+    x: &Tensor,
+    weight: &Tensor,
+    bias: Option<&Tensor>,
+    o: &Conv2dOptions,
+    s: &Shape,
+    out: &Tensor,
+) -> Result<bool> {
+    let (cin_g, cout_g) = (s.cin / o.groups, s.cout / o.groups);
+    let hw = s.h * s.w;
+    let ncob = cout_g.div_ceil(POINTWISE_M);
+    let nblk = o.groups * ncob;
+    let packed_bytes = (nblk * POINTWISE_M * cin_g * 4) as u64;
+    if (s.kh, s.kw) != (1, 1)
+        || o.stride != (1, 1)
+        || o.padding != Padding::default()
+        || !hw.is_multiple_of(4)
+        || cout_g <= 2
+        || packed_bytes > b.ctx().max_binding_bytes()
+    {
+        return Ok(false);
+    }
+    let packed = pack_weights(b, weight, o.groups, POINTWISE_M)?;
+    let k = b.ctx().kernel("nn/conv2d_1x1.wgsl", "conv1x1", &[])?;
+    let items = hw.div_ceil(POINTWISE_P);
+    let params = Params::new()
+        .u(s.cin)
+        .u(cin_g)
+        .u(s.cout)
+        .u(cout_g)
+        .u(hw)
+        .u(hw / 4)
+        .u(items)
+        .u(ncob)
+        .u(nblk)
+        .u(s.n)
+        .u(bias.is_some() as usize)
+        .u(o.activation.code() as usize);
+    let placeholder = b.ctx().placeholder();
+    let bias = bias.unwrap_or(&placeholder);
+    b.dispatch(
+        &k,
+        params.bytes(),
+        &[x, &packed, bias, out],
+        Grid::linear(work_groups(s.n, items, nblk)),
+    )?;
+    Ok(true)
+}
+
+/// Copies images `n0..n0 + count` of `x` into `dst`, `[count, C, hp, wp]`, with `pad` on the sides (zero
+/// or reflected) and zeros past the padded extent.
+pub(crate) fn pad_images(
+    b: &mut Batch,
+    x: &Tensor,
+    dst: &Tensor,
+    n0: usize,
+    count: usize,
+    pad: Padding,
+    mode: PadMode,
+) -> Result<()> {
+    let (&[_, c, h, w], &[_, _, hp, wp]) = (x.shape(), dst.shape()) else {
+        return Err(GpuError::Shape(format!(
+            "padding needs NCHW tensors, got {:?} and {:?}",
+            x.shape(),
+            dst.shape()
+        )));
+    };
+    // One invocation per 8 elements of a padded row.
+    let total = count * c * hp * wp.div_ceil(8);
+    let k = b.ctx().kernel("nn/conv2d_pad.wgsl", "pad", &[])?;
+    let params = Params::new()
+        .u(c)
+        .u(h)
+        .u(w)
+        .u(hp)
+        .u(wp)
+        .u(pad.top)
+        .u(pad.left)
+        .u(h + pad.top + pad.bottom)
+        .u(w + pad.left + pad.right)
+        .u((mode == PadMode::Reflect) as usize)
+        .u(n0)
+        .u(total);
+    b.dispatch(
+        &k,
+        params.bytes(),
+        &[x, dst],
+        Grid::cover(total as u64, 256),
+    )
+}
+
+/// The kernels that run on a pre-padded copy of the input.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Padded {
+    /// 3×3, stride 1, no groups: 8 channels × 2 rows × 8 pixels per invocation, vec4 loads.
+    Tiled3x3,
+    /// Any kernel, stride and groups: 16 channels of a group × 8 pixels per invocation.
+    Blocked,
+    /// At most two output channels per group (depthwise included): one channel × 8 pixels.
+    PerChannel,
+}
+
+impl Padded {
+    fn pick(s: &Shape, o: &Conv2dOptions) -> Self {
+        if s.kh == 3 && s.kw == 3 && o.stride == (1, 1) && o.groups == 1 {
+            Padded::Tiled3x3
+        } else if s.cout / o.groups <= 2 {
+            // Blocks of 16 channels would be mostly zeros.
+            Padded::PerChannel
+        } else {
+            Padded::Blocked
+        }
+    }
+}
+
+/// Sizes of the padded copy and of the work split.
+struct Geometry {
+    /// Rows and columns allocated per padded channel plane.
+    hp: usize,
+    wp: usize,
+    /// Blocks of 8 output pixels per row.
+    xb: usize,
+    /// Invocations per (image, channel block).
+    items: usize,
+}
+
+impl Geometry {
+    fn new(kind: Padded, s: &Shape, o: &Conv2dOptions) -> Self {
+        let xb = s.wo.div_ceil(TILE_P);
+        let p = o.padding;
+        match kind {
+            Padded::Tiled3x3 => {
+                // Every invocation reads rows oy0..oy0+R+1 and vec4 columns 2xb..2xb+2; allocating
+                // them all keeps the inner loop free of bounds checks.
+                let rows_b = s.ho.div_ceil(TILE_R);
+                Self {
+                    hp: rows_b * TILE_R + 2,
+                    wp: xb * TILE_P + 4,
+                    xb,
+                    items: rows_b * xb,
+                }
+            }
+            Padded::Blocked | Padded::PerChannel => Self {
+                hp: s.h + p.top + p.bottom,
+                wp: (s.w + p.left + p.right).max((xb * TILE_P - 1) * o.stride.1 + s.kw),
+                xb,
+                items: s.ho * xb,
+            },
+        }
+    }
+}
+
+/// Records a kernel that reads a padded copy of the input; `Ok(false)` when one padded image or the
+/// repacked weights would not fit a binding (the caller then takes the general path).
+#[allow(clippy::too_many_arguments)]
+fn conv_padded(
+    b: &mut Batch,
+    x: &Tensor,
+    weight: &Tensor,
+    bias: Option<&Tensor>,
+    o: &Conv2dOptions,
+    s: &Shape,
+    out: &Tensor,
+    chunk_limit: u64,
+) -> Result<bool> {
+    let ctx = b.ctx();
+    let kind = Padded::pick(s, o);
+    let geo = Geometry::new(kind, s, o);
+    let (cin_g, cout_g) = (s.cin / o.groups, s.cout / o.groups);
+    let taps = s.kh * s.kw;
+    let per_image = (s.cin * geo.hp * geo.wp * 4) as u64;
+    // Output channels per invocation, channel blocks per group, and blocks in all.
+    let m = match kind {
+        Padded::Tiled3x3 => TILE_M,
+        Padded::Blocked => BLOCKED_M,
+        Padded::PerChannel => 1,
+    };
+    let ncob = cout_g.div_ceil(m);
+    let nblk = o.groups * ncob;
+    let packed_len = nblk * m * cin_g * taps;
+    let limit = chunk_limit.min(ctx.max_binding_bytes());
+    if per_image > limit || (packed_len * 4) as u64 > limit {
+        return Ok(false);
+    }
+    let chunk = ((limit / per_image) as usize).min(s.n);
+
+    let packed = if kind == Padded::PerChannel {
+        weight.clone()
+    } else {
+        pack_weights(b, weight, o.groups, m)?
+    };
+
+    let conv = match kind {
+        Padded::Tiled3x3 => ctx.kernel("nn/conv2d_3x3.wgsl", "conv3x3", &[])?,
+        Padded::Blocked => ctx.kernel("nn/conv2d_blocked.wgsl", "conv_blocked", &[])?,
+        Padded::PerChannel => ctx.kernel("nn/conv2d_dw.wgsl", "conv_dw", &[])?,
+    };
+    let placeholder = ctx.placeholder();
+    let bias_t = bias.unwrap_or(&placeholder);
+    let has_bias = bias.is_some() as usize;
+    let act = o.activation.code() as usize;
+    let padded = Tensor::zeros(ctx, &[chunk, s.cin, geo.hp, geo.wp], DType::F32)?;
+    let mut n0 = 0;
+    while n0 < s.n {
+        let nc = chunk.min(s.n - n0);
+        pad_images(b, x, &padded, n0, nc, o.padding, o.mode)?;
+        let (params, groups) = match kind {
+            Padded::Tiled3x3 => (
+                Params::new()
+                    .u(s.cin)
+                    .u(s.cout)
+                    .u(s.ho)
+                    .u(s.wo)
+                    .u(geo.hp)
+                    .u(geo.wp / 4)
+                    .u(ncob)
+                    .u(geo.xb)
+                    .u(s.ho.div_ceil(TILE_R))
+                    .u(nc)
+                    .u(n0)
+                    .u(has_bias)
+                    .u(act),
+                work_groups(nc, geo.items, nblk),
+            ),
+            Padded::Blocked => (
+                Params::new()
+                    .u(s.cin)
+                    .u(cin_g)
+                    .u(s.cout)
+                    .u(cout_g)
+                    .u(s.ho)
+                    .u(s.wo)
+                    .u(geo.hp)
+                    .u(geo.wp)
+                    .u(s.kh)
+                    .u(s.kw)
+                    .u(o.stride.0)
+                    .u(o.stride.1)
+                    .u(ncob)
+                    .u(nblk)
+                    .u(geo.xb)
+                    .u(nc)
+                    .u(n0)
+                    .u(has_bias)
+                    .u(act),
+                work_groups(nc, geo.items, nblk),
+            ),
+            Padded::PerChannel => (
+                Params::new()
+                    .u(s.cin)
+                    .u(cin_g)
+                    .u(s.cout)
+                    .u(cout_g)
+                    .u(s.ho)
+                    .u(s.wo)
+                    .u(geo.hp)
+                    .u(geo.wp)
+                    .u(s.kh)
+                    .u(s.kw)
+                    .u(o.stride.0)
+                    .u(o.stride.1)
+                    .u(geo.xb)
+                    .u(nc)
+                    .u(n0)
+                    .u(has_bias)
+                    .u(act),
+                work_groups(nc, geo.items, nblk),
+            ),
+        };
+        b.dispatch(
+            &conv,
+            params.bytes(),
+            &[&padded, &packed, bias_t, out],
+            Grid::linear(groups),
+        )?;
+        n0 += nc;
+    }
+    Ok(true)
+}
+
+/// CPU reference.
+pub mod cpu {
+    use super::{Conv2dOptions, PadMode};
+
+    /// Index along one axis of the unpadded input, or `None` for a zero.
+    fn source(i: isize, n: usize, mode: PadMode) -> Option<usize> {
+        let n = n as isize;
+        if (0..n).contains(&i) {
+            return Some(i as usize);
+        }
+        match mode {
+            PadMode::Zero => None,
+            PadMode::Reflect if i < 0 => Some((-i) as usize),
+            PadMode::Reflect => Some((2 * n - 2 - i) as usize),
+        }
+    }
+
+    /// `x` is `[n, cin, h, w]`, `w` is `[cout, cin/groups, kh, kw]`; returns `[n, cout, ho, wo]`.
+    /// Panics on shapes that [`super::conv2d`] would refuse.
+    pub fn conv2d(
+        x: &[f32],
+        [n, cin, h, wd]: [usize; 4],
+        w: &[f32],
+        [cout, cin_g, kh, kw]: [usize; 4],
+        bias: Option<&[f32]>,
+        o: &Conv2dOptions,
+    ) -> Vec<f32> {
+        let (ho, wo) = o.output_hw(h, wd, kh, kw).expect("valid shape");
+        assert_eq!(cin_g * o.groups, cin);
+        let cout_g = cout / o.groups;
+        let mut out = vec![0.0; n * cout * ho * wo];
+        for b in 0..n {
+            for co in 0..cout {
+                let g = co / cout_g;
+                for oy in 0..ho {
+                    for ox in 0..wo {
+                        let mut acc = bias.map_or(0.0, |b| b[co] as f64);
+                        for c in 0..cin_g {
+                            let ci = g * cin_g + c;
+                            for ky in 0..kh {
+                                let iy = (oy * o.stride.0 + ky) as isize - o.padding.top as isize;
+                                let Some(sy) = source(iy, h, o.mode) else {
+                                    continue;
+                                };
+                                for kx in 0..kw {
+                                    let ix =
+                                        (ox * o.stride.1 + kx) as isize - o.padding.left as isize;
+                                    let Some(sx) = source(ix, wd, o.mode) else {
+                                        continue;
+                                    };
+                                    let xv = x[((b * cin + ci) * h + sy) * wd + sx] as f64;
+                                    let wv = w[((co * cin_g + c) * kh + ky) * kw + kx] as f64;
+                                    acc += xv * wv;
+                                }
+                            }
+                        }
+                        out[((b * cout + co) * ho + oy) * wo + ox] = o.activation.apply(acc as f32);
+                    }
+                }
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testing::*;
+
+    struct Case {
+        x: [usize; 4],
+        w: [usize; 4],
+        bias: bool,
+        o: Conv2dOptions,
+    }
+
+    fn case(x: [usize; 4], cout: usize, k: (usize, usize), bias: bool, o: Conv2dOptions) -> Case {
+        Case {
+            x,
+            w: [cout, x[1] / o.groups, k.0, k.1],
+            bias,
+            o,
+        }
+    }
+
+    /// Runs every case through `path` in one batch and compares with the CPU reference.
+    fn run(cases: &[Case], path: ConvPath, limit: Option<u64>, seed: u64) {
+        let ctx = test_ctx();
+        let mut r = rng(seed);
+        let mut batch = Batch::new(&ctx);
+        let mut pending = Vec::new();
+        for c in cases {
+            let xv = random_vec(&mut r, c.x.iter().product(), 1.0);
+            let wv = random_vec(&mut r, c.w.iter().product(), 0.5);
+            let bv = random_vec(&mut r, c.w[0], 1.0);
+            let xt = Tensor::from_f32(&ctx, &c.x, &xv).unwrap();
+            let wt = Tensor::from_f32(&ctx, &c.w, &wv).unwrap();
+            let bt = Tensor::from_f32(&ctx, &[c.w[0]], &bv).unwrap();
+            let bias = c.bias.then_some(&bt);
+            let lim = limit.unwrap_or(ctx.max_binding_bytes());
+            let y = conv2d_impl(&mut batch, &xt, &wt, bias, &c.o, path, lim).unwrap();
+            let want = cpu::conv2d(&xv, c.x, &wv, c.w, c.bias.then_some(&bv[..]), &c.o);
+            let (ho, wo) = c.o.output_hw(c.x[2], c.x[3], c.w[2], c.w[3]).unwrap();
+            assert_eq!(y.shape(), [c.x[0], c.w[0], ho, wo]);
+            pending.push((y, want));
+        }
+        batch.submit().unwrap();
+        let outs: Vec<&Tensor> = pending.iter().map(|(y, _)| y).collect();
+        let got = ctx.read_all(&outs).unwrap();
+        for ((g, (_, want)), c) in got.iter().zip(&pending).zip(cases) {
+            let what = format!("x {:?} w {:?} bias {} {:?}", c.x, c.w, c.bias, c.o);
+            assert_close(g, want, 1e-4, 1e-4, &what);
+        }
+    }
+
+    fn conv3x3_cases() -> Vec<Case> {
+        let z = Conv2dOptions::new(1, 1);
+        let r = z.with_mode(PadMode::Reflect);
+        vec![
+            case([1, 1, 1, 1], 1, (3, 3), false, z),
+            case([1, 3, 5, 7], 9, (3, 3), true, z),
+            case(
+                [2, 5, 9, 13],
+                8,
+                (3, 3),
+                true,
+                r.with_activation(Activation::Relu),
+            ),
+            case([1, 4, 2, 2], 3, (3, 3), false, r),
+            case([1, 2, 17, 9], 17, (3, 3), true, Conv2dOptions::new(1, 0)),
+            case(
+                [1, 6, 6, 5],
+                4,
+                (3, 3),
+                true,
+                Conv2dOptions {
+                    padding: Padding::new(0, 2, 1, 0),
+                    activation: Activation::Silu,
+                    ..z
+                },
+            ),
+            case([1, 16, 24, 19], 16, (3, 3), true, r),
+            // Fewer items than a workgroup: one workgroup takes several channel blocks.
+            case([2, 5, 3, 5], 40, (3, 3), true, z),
+        ]
+    }
+
+    /// Shapes for the blocked and per-channel kernels (and the general one).
+    fn other_cases() -> Vec<Case> {
+        let z = Conv2dOptions::new(1, 0);
+        let r = PadMode::Reflect;
+        vec![
+            case([1, 3, 5, 7], 4, (1, 1), true, z),
+            case([2, 3, 11, 10], 5, (3, 3), true, Conv2dOptions::new(2, 1)),
+            // MobileNetV2 stem: TF "SAME" pads bottom/right only.
+            case(
+                [1, 3, 8, 8],
+                4,
+                (3, 3),
+                false,
+                Conv2dOptions {
+                    stride: (2, 2),
+                    padding: Padding::new(0, 1, 0, 1),
+                    activation: Activation::Relu6,
+                    ..z
+                },
+            ),
+            case(
+                [1, 3, 12, 9],
+                2,
+                (9, 9),
+                true,
+                Conv2dOptions::new(1, 4).with_mode(r),
+            ),
+            case(
+                [1, 4, 13, 17],
+                11,
+                (9, 9),
+                true,
+                Conv2dOptions::new(1, 4).with_mode(r),
+            ),
+            case([1, 4, 7, 6], 6, (5, 3), true, z.with_groups(2)),
+            case(
+                [1, 6, 10, 9],
+                20,
+                (3, 3),
+                true,
+                Conv2dOptions::new(1, 1).with_groups(2),
+            ),
+            case(
+                [2, 6, 9, 8],
+                6,
+                (3, 3),
+                true,
+                Conv2dOptions::new(1, 1)
+                    .with_groups(6)
+                    .with_activation(Activation::Relu6),
+            ),
+            case(
+                [1, 4, 9, 9],
+                4,
+                (3, 3),
+                false,
+                Conv2dOptions::new(2, 1).with_groups(4).with_mode(r),
+            ),
+            // Channel multiplier 2: two output channels per single-channel group.
+            case(
+                [1, 3, 7, 11],
+                6,
+                (3, 3),
+                true,
+                Conv2dOptions::new(1, 1).with_groups(3),
+            ),
+            case(
+                [1, 2, 5, 6],
+                3,
+                (2, 3),
+                true,
+                Conv2dOptions {
+                    stride: (1, 2),
+                    padding: Padding::new(1, 0, 2, 1),
+                    ..z
+                },
+            ),
+            case(
+                [1, 16, 17, 19],
+                24,
+                (1, 1),
+                false,
+                z.with_activation(Activation::Gelu),
+            ),
+            case([1, 1, 1, 1], 1, (1, 1), false, z),
+            case([1, 1, 1, 1], 9, (1, 1), true, z),
+            // 1x1 kernel on planes of a multiple of 4 pixels (20: the last item is half outside).
+            case(
+                [2, 7, 4, 5],
+                20,
+                (1, 1),
+                true,
+                z.with_activation(Activation::Relu),
+            ),
+            case([1, 33, 8, 8], 17, (1, 1), false, z),
+            case([1, 8, 2, 6], 12, (1, 1), true, z.with_groups(2)),
+            case([3, 1, 2, 2], 3, (1, 1), true, z),
+            // Fewer items than a workgroup, with 64 not a multiple of the items.
+            case([2, 6, 5, 9], 50, (3, 3), true, Conv2dOptions::new(2, 1)),
+            case(
+                [1, 70, 5, 4],
+                70,
+                (3, 3),
+                true,
+                Conv2dOptions::new(1, 1).with_groups(70),
+            ),
+        ]
+    }
+
+    #[test]
+    fn conv3x3_tiled_matches_the_cpu_reference() {
+        run(&conv3x3_cases(), ConvPath::Auto, None, 1);
+    }
+
+    #[test]
+    fn conv_blocked_and_per_channel_match_the_cpu_reference() {
+        run(&other_cases(), ConvPath::Auto, None, 2);
+    }
+
+    #[test]
+    fn conv_general_matches_the_cpu_reference() {
+        let mut cases = other_cases();
+        cases.extend(conv3x3_cases());
+        run(&cases, ConvPath::General, None, 3);
+    }
+
+    #[test]
+    fn padded_kernels_chunk_over_the_batch() {
+        // A binding limit of about two padded images forces several chunks of images.
+        let o = Conv2dOptions::new(1, 1);
+        for (c, per_image) in [
+            // Tiled 3x3: rows 2*ceil(5/2) + 2, columns 8*ceil(11/8) + 4.
+            (case([5, 3, 5, 11], 10, (3, 3), true, o), 3 * 8 * 20 * 4),
+            // Blocked: rows 5 + 2; 6 outputs a row, so columns max(13, 7 * 2 + 3).
+            (
+                case([5, 3, 5, 11], 10, (3, 3), true, Conv2dOptions::new(2, 1)),
+                3 * 7 * 17 * 4,
+            ),
+            // Per channel: rows 7, columns max(13, 15 + 3).
+            (
+                case([5, 3, 5, 11], 3, (3, 3), true, o.with_groups(3)),
+                3 * 7 * 18 * 4,
+            ),
+        ] {
+            let s = Shape::new(c.x, c.w, &c.o).unwrap();
+            let geo = Geometry::new(Padded::pick(&s, &c.o), &s, &c.o);
+            assert_eq!(c.x[1] * geo.hp * geo.wp * 4, per_image, "{:?}", c.o);
+            run(&[c], ConvPath::Auto, Some(2 * per_image as u64 + 7), 4);
+        }
+    }
+
+    #[test]
+    fn conv2d_rejects_bad_shapes() {
+        let ctx = test_ctx();
+        let t = |s: &[usize]| Tensor::zeros(&ctx, s, DType::F32).unwrap();
+        let mut b = Batch::new(&ctx);
+        let z = Conv2dOptions::new(1, 1);
+        let x = t(&[1, 4, 5, 5]);
+        // Input channels do not match the weights.
+        assert!(conv2d(&mut b, &x, &t(&[2, 3, 3, 3]), None, &z).is_err());
+        // Groups that do not divide the channels.
+        assert!(conv2d(&mut b, &x, &t(&[3, 4, 3, 3]), None, &z.with_groups(3)).is_err());
+        // Bias of the wrong length.
+        assert!(conv2d(&mut b, &x, &t(&[2, 4, 3, 3]), Some(&t(&[3])), &z).is_err());
+        // Kernel larger than the padded input.
+        assert!(conv2d(&mut b, &x, &t(&[2, 4, 9, 9]), None, &z).is_err());
+        // Reflect padding as large as the input.
+        let r = Conv2dOptions::new(1, 5).with_mode(PadMode::Reflect);
+        assert!(conv2d(&mut b, &x, &t(&[2, 4, 3, 3]), None, &r).is_err());
+        // Not NCHW.
+        assert!(conv2d(&mut b, &t(&[4, 5, 5]), &t(&[2, 4, 3, 3]), None, &z).is_err());
+        assert!(
+            conv2d(
+                &mut b,
+                &x,
+                &t(&[2, 4, 3, 3]),
+                None,
+                &Conv2dOptions::new(0, 1)
+            )
+            .is_err()
+        );
+    }
+
+    #[test]
+    fn reflect_padding_matches_pytorch() {
+        // ReflectionPad2d(2) of [[1, 2, 3]] rows: [3, 2, 1, 2, 3, 2, 1]; a 1x1 identity conv shows it.
+        let x = [1.0f32, 2.0, 3.0, 4.0, 5.0, 6.0];
+        let o = Conv2dOptions {
+            padding: Padding::new(1, 1, 2, 2),
+            mode: PadMode::Reflect,
+            ..Conv2dOptions::default()
+        };
+        let y = cpu::conv2d(&x, [1, 1, 2, 3], &[1.0], [1, 1, 1, 1], None, &o);
+        #[rustfmt::skip]
+        let want = [
+            6.0, 5.0, 4.0, 5.0, 6.0, 5.0, 4.0,
+            3.0, 2.0, 1.0, 2.0, 3.0, 2.0, 1.0,
+            6.0, 5.0, 4.0, 5.0, 6.0, 5.0, 4.0,
+            3.0, 2.0, 1.0, 2.0, 3.0, 2.0, 1.0,
+        ];
+        assert_eq!(y, want);
+    }
+}

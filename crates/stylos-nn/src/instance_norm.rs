@@ -1,0 +1,449 @@
+//! Instance normalisation of `[N, C, ...]` tensors: statistics (mean and biased variance per image and
+//! channel, or per channel over all images), the normalisation itself with per-channel or per
+//! image-channel scale and shift (conditional instance norm), and a plain per-channel scale-and-shift.
+//!
+//! Statistics take two passes over the data with a workgroup reduction, the second about the mean with
+//! the first-order correction, so that a large common offset (values around 100 ± 1) costs no accuracy.
+use stylos_gpu::{Batch, DType, GpuError, Grid, Result, Tensor};
+
+use crate::{activation::Activation, params::Params};
+
+/// Mean and biased variance, `[N, C]` per image or `[C]` jointly over the images.
+#[derive(Clone, Debug)]
+pub struct NormStats {
+    pub mean: Tensor,
+    pub var: Tensor,
+}
+
+/// Elements (or vec4s) each workgroup of the apply kernel covers in one plane.
+const APPLY_CHUNK: usize = 1024;
+
+/// (N, C, elements per plane) of an `[N, C, ...]` tensor.
+fn nc_hw(x: &Tensor, what: &str) -> Result<(usize, usize, usize)> {
+    x.expect_dtype(DType::F32, what)?;
+    let s = x.shape();
+    if s.len() < 2 {
+        return Err(GpuError::Shape(format!(
+            "{what} must be [N, C, ...], got {s:?}"
+        )));
+    }
+    let hw = s[2..].iter().product();
+    Ok((s[0], s[1], hw))
+}
+
+/// Mean and biased variance of each channel of `x` `[N, C, ...]`: per image (`[N, C]`), or with
+/// `joint` over all images together (`[C]`).
+pub fn instance_norm_stats(b: &mut Batch, x: &Tensor, joint: bool) -> Result<NormStats> {
+    let (n, c, hw) = nc_hw(x, "instance-norm input")?;
+    if n == 0 || c == 0 || hw == 0 {
+        return Err(GpuError::Shape(format!(
+            "instance-norm statistics of an empty tensor {:?}",
+            x.shape()
+        )));
+    }
+    let (shape, segs): (Vec<usize>, usize) = if joint { (vec![c], n) } else { (vec![n, c], 1) };
+    let groups = shape.iter().product::<usize>();
+    let mean = Tensor::zeros(b.ctx(), &shape, DType::F32)?;
+    let var = Tensor::zeros(b.ctx(), &shape, DType::F32)?;
+    let k = b.ctx().kernel("nn/instance_norm.wgsl", "stats", &[])?;
+    let params = Params::new().u(c).u(hw).u(segs).u(groups);
+    b.dispatch(
+        &k,
+        params.bytes(),
+        &[x, &mean, &var],
+        Grid::linear(groups as u64),
+    )?;
+    Ok(NormStats { mean, var })
+}
+
+const NORMALIZE: u32 = 1;
+const HAS_SCALE: u32 = 2;
+const HAS_SHIFT: u32 = 4;
+const PER_IMAGE_MEAN: u32 = 16;
+
+/// Flag bit for a per-channel operand: 0 when `[C]`, `per_image` when `[N, C]`.
+fn per_image_flag(t: &Tensor, n: usize, c: usize, per_image: u32, what: &str) -> Result<u32> {
+    t.expect_dtype(DType::F32, what)?;
+    let s = t.shape();
+    if s == [c] || (n == 1 && s == [1, c]) {
+        Ok(0)
+    } else if s == [n, c] {
+        Ok(per_image)
+    } else {
+        Err(GpuError::Shape(format!(
+            "{what} must be [{c}] or [{n}, {c}], got {s:?}"
+        )))
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn affine(
+    b: &mut Batch,
+    x: &Tensor,
+    stats: Option<(&Tensor, &Tensor)>,
+    scale: Option<&Tensor>,
+    shift: Option<&Tensor>,
+    eps: f32,
+    act: Activation,
+) -> Result<Tensor> {
+    let (n, c, hw) = nc_hw(x, "channel affine input")?;
+    let placeholder = b.ctx().placeholder();
+    let mut flags = 0;
+    // Bits 4..7 mark mean, var, scale, shift as per image-channel.
+    let operands = [
+        ("mean", stats.map(|s| s.0)),
+        ("variance", stats.map(|s| s.1)),
+        ("scale", scale),
+        ("shift", shift),
+    ];
+    for (i, (what, t)) in operands.iter().enumerate() {
+        if let Some(t) = t {
+            flags |= per_image_flag(t, n, c, PER_IMAGE_MEAN << i, what)?;
+        }
+    }
+    if stats.is_some() {
+        flags |= NORMALIZE;
+    }
+    if scale.is_some() {
+        flags |= HAS_SCALE;
+    }
+    if shift.is_some() {
+        flags |= HAS_SHIFT;
+    }
+    let out = Tensor::zeros(b.ctx(), x.shape(), DType::F32)?;
+    let planes = n * c;
+    if planes == 0 || hw == 0 {
+        return Ok(out);
+    }
+    // Planes of whole vec4s take 4 elements per load and store (lavapipe does both lane by lane).
+    let vec4 = hw.is_multiple_of(4);
+    let units = if vec4 { hw / 4 } else { hw };
+    let chunks = units.div_ceil(APPLY_CHUNK);
+    let k = if vec4 {
+        b.ctx().kernel("nn/channel_affine4.wgsl", "affine4", &[])?
+    } else {
+        b.ctx().kernel("nn/channel_affine.wgsl", "affine", &[])?
+    };
+    let params = Params::new()
+        .u(c)
+        .u(units)
+        .u(chunks)
+        .u(planes)
+        .u(flags as usize)
+        .u(act.code() as usize)
+        .f(eps);
+    let [m, v, s, t] = operands.map(|(_, t)| t.unwrap_or(&placeholder));
+    b.dispatch(
+        &k,
+        params.bytes(),
+        &[x, m, v, s, t, &out],
+        Grid::linear((planes * chunks) as u64),
+    )?;
+    Ok(out)
+}
+
+/// `act((x − mean) · rsqrt(var + eps) · scale + shift)` per channel of `x` `[N, C, ...]`. Each of `mean`,
+/// `var`, `scale`, `shift` is `[C]` (per channel) or `[N, C]` (per image and channel); a missing scale
+/// is 1 and a missing shift 0.
+#[allow(clippy::too_many_arguments)]
+pub fn instance_norm_apply(
+    b: &mut Batch,
+    x: &Tensor,
+    mean: &Tensor,
+    var: &Tensor,
+    scale: Option<&Tensor>,
+    shift: Option<&Tensor>,
+    eps: f32,
+    act: Activation,
+) -> Result<Tensor> {
+    affine(b, x, Some((mean, var)), scale, shift, eps, act)
+}
+
+/// Instance norm with per-image statistics: [`instance_norm_stats`] then [`instance_norm_apply`].
+pub fn instance_norm(
+    b: &mut Batch,
+    x: &Tensor,
+    scale: Option<&Tensor>,
+    shift: Option<&Tensor>,
+    eps: f32,
+    act: Activation,
+) -> Result<Tensor> {
+    let s = instance_norm_stats(b, x, false)?;
+    instance_norm_apply(b, x, &s.mean, &s.var, scale, shift, eps, act)
+}
+
+/// `act(x · scale + shift)` per channel of `x` `[N, C, ...]`; `scale` and `shift` are `[C]` or
+/// `[N, C]`, a missing one is 1 or 0.
+pub fn scale_shift(
+    b: &mut Batch,
+    x: &Tensor,
+    scale: Option<&Tensor>,
+    shift: Option<&Tensor>,
+    act: Activation,
+) -> Result<Tensor> {
+    affine(b, x, None, scale, shift, 0.0, act)
+}
+
+/// CPU references (statistics in f64).
+pub mod cpu {
+    use crate::activation::Activation;
+
+    /// (mean, biased variance) per `(n, c)`, or per `c` with `joint`.
+    pub fn stats(x: &[f32], n: usize, c: usize, joint: bool) -> (Vec<f32>, Vec<f32>) {
+        let hw = x.len() / (n * c);
+        let groups: Vec<Vec<usize>> = if joint {
+            (0..c)
+                .map(|ci| (0..n).map(|ni| ni * c + ci).collect())
+                .collect()
+        } else {
+            (0..n * c).map(|p| vec![p]).collect()
+        };
+        let mut means = Vec::new();
+        let mut vars = Vec::new();
+        for planes in groups {
+            let vals = || {
+                planes
+                    .iter()
+                    .flat_map(|&p| x[p * hw..(p + 1) * hw].iter().map(|&v| v as f64))
+            };
+            let count = (planes.len() * hw) as f64;
+            let mean = vals().sum::<f64>() / count;
+            let var = vals().map(|v| (v - mean) * (v - mean)).sum::<f64>() / count;
+            means.push(mean as f32);
+            vars.push(var as f32);
+        }
+        (means, vars)
+    }
+
+    /// An operand that is per channel (`len == c`) or per image-channel (`len == n·c`), at plane `p`.
+    fn at(t: Option<&[f32]>, p: usize, c: usize, default: f64) -> f64 {
+        t.map_or(default, |t| t[if t.len() == c { p % c } else { p }] as f64)
+    }
+
+    /// `act((x − mean) · rsqrt(var + eps) · scale + shift)`; with `stats` absent, `act(x · scale + shift)`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn affine(
+        x: &[f32],
+        n: usize,
+        c: usize,
+        stats: Option<(&[f32], &[f32])>,
+        scale: Option<&[f32]>,
+        shift: Option<&[f32]>,
+        eps: f32,
+        act: Activation,
+    ) -> Vec<f32> {
+        let hw = x.len() / (n * c);
+        x.iter()
+            .enumerate()
+            .map(|(i, &v)| {
+                let p = i / hw;
+                let (m, a) = match stats {
+                    Some((mean, var)) => {
+                        let var = at(Some(var), p, c, 0.0);
+                        (at(Some(mean), p, c, 0.0), 1.0 / (var + eps as f64).sqrt())
+                    }
+                    None => (0.0, 1.0),
+                };
+                let y = (v as f64 - m) * a * at(scale, p, c, 1.0) + at(shift, p, c, 0.0);
+                act.apply(y as f32)
+            })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testing::*;
+
+    #[test]
+    fn stats_match_the_cpu_reference_with_a_large_offset() {
+        let ctx = test_ctx();
+        let mut r = rng(31);
+        let shapes: &[&[usize]] = &[
+            &[1, 1, 1, 1],
+            &[2, 3, 5, 7],
+            &[1, 4, 33, 31],
+            &[3, 2, 300],
+            &[2, 1, 64, 64],
+        ];
+        let mut batch = Batch::new(&ctx);
+        let mut pending = Vec::new();
+        for &s in shapes {
+            // Values around 100 ± 1.
+            let xv: Vec<f32> = random_vec(&mut r, s.iter().product(), 1.0)
+                .iter()
+                .map(|v| v + 100.0)
+                .collect();
+            let xt = Tensor::from_f32(&ctx, s, &xv).unwrap();
+            for joint in [false, true] {
+                let st = instance_norm_stats(&mut batch, &xt, joint).unwrap();
+                let want_shape = if joint { vec![s[1]] } else { vec![s[0], s[1]] };
+                assert_eq!(st.mean.shape(), want_shape);
+                let want = cpu::stats(&xv, s[0], s[1], joint);
+                pending.push((st, want, format!("{s:?} joint {joint}")));
+            }
+        }
+        batch.submit().unwrap();
+        let outs: Vec<&Tensor> = pending
+            .iter()
+            .flat_map(|(st, _, _)| [&st.mean, &st.var])
+            .collect();
+        let got = ctx.read_all(&outs).unwrap();
+        for (i, (_, (mean, var), what)) in pending.iter().enumerate() {
+            assert_close(&got[2 * i], mean, 0.0, 2e-7, &format!("mean {what}"));
+            // The variance (about 1/3) to a few parts in 10^6 despite the offset of 100.
+            assert_close(&got[2 * i + 1], var, 1e-6, 1e-5, &format!("var {what}"));
+        }
+    }
+
+    #[test]
+    fn apply_and_scale_shift_match_the_cpu_reference() {
+        // Odd planes take the scalar kernel, planes of a multiple of 4 the vec4 one (64x72: more than
+        // one workgroup per plane).
+        for (h, w) in [(37, 29), (4, 5), (64, 72)] {
+            apply_case(2, 3, h, w);
+        }
+    }
+
+    fn apply_case(n: usize, c: usize, h: usize, w: usize) {
+        let ctx = test_ctx();
+        let mut r = rng(32 + h as u64);
+        let xv: Vec<f32> = random_vec(&mut r, n * c * h * w, 2.0)
+            .iter()
+            .map(|v| v + 100.0)
+            .collect();
+        let xt = Tensor::from_f32(&ctx, &[n, c, h, w], &xv).unwrap();
+        let per_c = |r: &mut _, off: f32| -> Vec<f32> {
+            random_vec(r, c, 1.0).iter().map(|v| v + off).collect()
+        };
+        let per_nc = |r: &mut _, off: f32| -> Vec<f32> {
+            random_vec(r, n * c, 1.0).iter().map(|v| v + off).collect()
+        };
+        let (scale_c, scale_nc) = (per_c(&mut r, 1.0), per_nc(&mut r, 1.0));
+        let (shift_c, shift_nc) = (per_c(&mut r, 0.0), per_nc(&mut r, 0.0));
+        let up = |v: &[f32], s: &[usize]| Tensor::from_f32(&ctx, s, v).unwrap();
+        let (tsc, tsnc) = (up(&scale_c, &[c]), up(&scale_nc, &[n, c]));
+        let (tbc, tbnc) = (up(&shift_c, &[c]), up(&shift_nc, &[n, c]));
+        let eps = 1e-5;
+        let (m_nc, v_nc) = cpu::stats(&xv, n, c, false);
+        let (m_c, v_c) = cpu::stats(&xv, n, c, true);
+
+        let mut batch = Batch::new(&ctx);
+        let s_nc = instance_norm_stats(&mut batch, &xt, false).unwrap();
+        let s_c = instance_norm_stats(&mut batch, &xt, true).unwrap();
+        let relu = Activation::Relu;
+        let none = Activation::None;
+        let mut pending: Vec<(Tensor, Vec<f32>, &str)> = vec![
+            (
+                instance_norm(&mut batch, &xt, Some(&tsc), Some(&tbc), eps, none).unwrap(),
+                cpu::affine(
+                    &xv,
+                    n,
+                    c,
+                    Some((&m_nc, &v_nc)),
+                    Some(&scale_c),
+                    Some(&shift_c),
+                    eps,
+                    none,
+                ),
+                "per-image stats, per-channel affine",
+            ),
+            (
+                instance_norm_apply(
+                    &mut batch,
+                    &xt,
+                    &s_nc.mean,
+                    &s_nc.var,
+                    Some(&tsnc),
+                    Some(&tbnc),
+                    eps,
+                    relu,
+                )
+                .unwrap(),
+                cpu::affine(
+                    &xv,
+                    n,
+                    c,
+                    Some((&m_nc, &v_nc)),
+                    Some(&scale_nc),
+                    Some(&shift_nc),
+                    eps,
+                    relu,
+                ),
+                "per-image stats and affine, relu",
+            ),
+            (
+                instance_norm_apply(&mut batch, &xt, &s_c.mean, &s_c.var, None, None, 1e-3, none)
+                    .unwrap(),
+                cpu::affine(&xv, n, c, Some((&m_c, &v_c)), None, None, 1e-3, none),
+                "joint stats, no affine",
+            ),
+            (
+                instance_norm_apply(
+                    &mut batch,
+                    &xt,
+                    &s_c.mean,
+                    &s_nc.var,
+                    Some(&tsnc),
+                    None,
+                    eps,
+                    none,
+                )
+                .unwrap(),
+                cpu::affine(
+                    &xv,
+                    n,
+                    c,
+                    Some((&m_c, &v_nc)),
+                    Some(&scale_nc),
+                    None,
+                    eps,
+                    none,
+                ),
+                "mixed operands",
+            ),
+        ];
+        pending.push((
+            scale_shift(&mut batch, &xt, Some(&tsc), Some(&tbnc), Activation::Silu).unwrap(),
+            cpu::affine(
+                &xv,
+                n,
+                c,
+                None,
+                Some(&scale_c),
+                Some(&shift_nc),
+                0.0,
+                Activation::Silu,
+            ),
+            "scale and shift",
+        ));
+        pending.push((
+            scale_shift(&mut batch, &xt, None, Some(&tbc), none).unwrap(),
+            cpu::affine(&xv, n, c, None, None, Some(&shift_c), 0.0, none),
+            "shift only",
+        ));
+        batch.submit().unwrap();
+        let outs: Vec<&Tensor> = pending.iter().map(|(y, _, _)| y).collect();
+        let got = ctx.read_all(&outs).unwrap();
+        for (g, (_, want, what)) in got.iter().zip(&pending) {
+            // Normalised values are O(1); x·scale + shift is O(100).
+            assert_close(g, want, 2e-5, 2e-5, &format!("{what} {h}x{w}"));
+        }
+    }
+
+    #[test]
+    fn affine_operands_must_be_per_channel_or_per_image() {
+        let ctx = test_ctx();
+        let t = |s: &[usize]| Tensor::zeros(&ctx, s, DType::F32).unwrap();
+        let mut b = Batch::new(&ctx);
+        let x = t(&[2, 3, 4, 4]);
+        let none = Activation::None;
+        assert!(scale_shift(&mut b, &x, Some(&t(&[4])), None, none).is_err());
+        assert!(scale_shift(&mut b, &x, Some(&t(&[3, 2])), None, none).is_err());
+        assert!(scale_shift(&mut b, &x, Some(&t(&[2, 3])), None, none).is_ok());
+        let (m, v) = (t(&[3]), t(&[2, 2]));
+        assert!(instance_norm_apply(&mut b, &x, &m, &v, None, None, 1e-5, none).is_err());
+        assert!(instance_norm_stats(&mut b, &t(&[3]), false).is_err());
+    }
+}
