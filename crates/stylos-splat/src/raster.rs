@@ -173,7 +173,10 @@ impl Rasterizer {
     }
 
     pub fn with_kernel(kernel: RasterKernel) -> Self {
-        Self { kernel, ..Self::default() }
+        Self {
+            kernel,
+            ..Self::default()
+        }
     }
 
     /// Records one frame into `b`. Nothing is read back.
@@ -602,6 +605,25 @@ impl crate::scene::GpuGaussians {
             opacities: self.opacities(),
             sh: self.sh(),
             sh_degree: self.sh_degree(),
+        }
+    }
+}
+
+impl RasterCamera {
+    /// A camera of `crate::camera` for rendering, with the given depth range.
+    pub fn from_camera(camera: &crate::camera::Camera, near: f32, far: f32) -> Self {
+        let m = camera.world_to_camera;
+        let k = camera.intrinsics;
+        Self {
+            world_to_camera: [m[0], m[1], m[2]],
+            fx: k.fx,
+            fy: k.fy,
+            cx: k.cx,
+            cy: k.cy,
+            width: k.width,
+            height: k.height,
+            near,
+            far,
         }
     }
 }
