@@ -5,6 +5,7 @@
 //! tensors; nothing is read back until the caller asks.
 
 pub mod activation;
+pub mod attention;
 pub mod channels;
 pub mod conv2d;
 pub mod conv_transpose;
@@ -14,6 +15,7 @@ pub mod layernorm;
 pub mod linear;
 mod params;
 pub mod resize;
+pub mod rope;
 pub mod softmax;
 #[cfg(not(target_arch = "wasm32"))]
 #[doc(hidden)]

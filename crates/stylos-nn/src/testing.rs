@@ -41,3 +41,23 @@ pub fn max_abs_diff(a: &[f32], b: &[f32]) -> f32 {
         .map(|(x, y)| (x - y).abs())
         .fold(0.0, f32::max)
 }
+
+/// The reference file `rel` under `$STYLOS_REFERENCE` (default: `shared/reference` beside the
+/// workspace), or `None` after one line saying it is absent. With `STYLOS_REQUIRE_REFERENCE=1` an
+/// absent file is a failure instead.
+pub fn reference_path(rel: &str) -> Option<std::path::PathBuf> {
+    let root = std::env::var_os("STYLOS_REFERENCE").map(std::path::PathBuf::from).unwrap_or_else(|| {
+        std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/reference"))
+    });
+    let path = root.join(rel);
+    if path.exists() {
+        return Some(path);
+    }
+    assert!(
+        !std::env::var("STYLOS_REQUIRE_REFERENCE").is_ok_and(|v| v == "1"),
+        "STYLOS_REQUIRE_REFERENCE=1 but {} is missing",
+        path.display()
+    );
+    println!("skipping: no reference data at {} (set STYLOS_REFERENCE)", path.display());
+    None
+}
