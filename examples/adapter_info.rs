@@ -11,7 +11,10 @@ fn main() {
     };
     let c = ctx.caps;
     println!("adapter: {}", ctx.describe());
-    println!("driver: {} {}", ctx.adapter_info.driver, ctx.adapter_info.driver_info);
+    println!(
+        "driver: {} {}",
+        ctx.adapter_info.driver, ctx.adapter_info.driver_info
+    );
     println!(
         "limits: {} MiB per storage binding, {} invocations and {} KiB workgroup memory per workgroup",
         ctx.max_binding_bytes() >> 20,

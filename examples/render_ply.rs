@@ -15,21 +15,47 @@ fn main() -> Result<()> {
     let [input, output, rest @ ..] = args.as_slice() else {
         bail!("usage: render_ply <scene.ply> <out.png> [views=4] [size=256]");
     };
-    let views: usize = rest.first().map(|v| v.parse()).transpose().context("views must be a number")?.unwrap_or(4);
-    let size: u32 = rest.get(1).map(|v| v.parse()).transpose().context("size must be a number")?.unwrap_or(256);
+    let views: usize = rest
+        .first()
+        .map(|v| v.parse())
+        .transpose()
+        .context("views must be a number")?
+        .unwrap_or(4);
+    let size: u32 = rest
+        .get(1)
+        .map(|v| v.parse())
+        .transpose()
+        .context("size must be a number")?
+        .unwrap_or(256);
     let scene = read_ply(input)?;
     let ctx = GpuContext::new(&GpuOptions::default())?;
-    println!("{} Gaussians (SH degree {}) on {}", scene.len(), scene.sh_degree, ctx.describe());
+    println!(
+        "{} Gaussians (SH degree {}) on {}",
+        scene.len(),
+        scene.sh_degree,
+        ctx.describe()
+    );
     let bounds = SceneBounds::of_scene(&scene).context("the scene has no finite points")?;
     let intrinsics = Intrinsics::from_fov(size, size, 50f32.to_radians());
-    let cameras = orbit(bounds.center, 0.9 * bounds.orbit_distance(&intrinsics), 0.35, views, intrinsics)?;
+    let cameras = orbit(
+        bounds.center,
+        0.9 * bounds.orbit_distance(&intrinsics),
+        0.35,
+        views,
+        intrinsics,
+    )?;
     let gpu = GpuGaussians::upload(&ctx, &scene)?;
     let mut raster = Rasterizer::new();
     let (w, h) = (size as usize, size as usize);
     let mut strip = vec![0u8; w * views * h * 3];
     for (v, cam) in cameras.iter().enumerate() {
         let t = std::time::Instant::now();
-        let image = raster.render(&ctx, &gpu.splats(), &RasterCamera::from_camera(cam, 0.01, 1e4), [1.0; 3])?;
+        let image = raster.render(
+            &ctx,
+            &gpu.splats(),
+            &RasterCamera::from_camera(cam, 0.01, 1e4),
+            [1.0; 3],
+        )?;
         println!("view {v}: {:.1} ms", t.elapsed().as_secs_f64() * 1e3);
         for y in 0..h {
             for x in 0..w {
@@ -43,7 +69,8 @@ fn main() -> Result<()> {
     // Written beside the target, then renamed: no half-written PNG.
     let tmp = format!("{output}.tmp");
     let file = std::fs::File::create(&tmp).with_context(|| format!("cannot create {tmp}"))?;
-    let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), (w * views) as u32, h as u32);
+    let mut encoder =
+        png::Encoder::new(std::io::BufWriter::new(file), (w * views) as u32, h as u32);
     encoder.set_color(png::ColorType::Rgb);
     encoder.set_depth(png::BitDepth::Eight);
     encoder.write_header()?.write_image_data(&strip)?;

@@ -97,9 +97,17 @@ fn gsplat_cases_match() {
             sh: &tsh,
             sh_degree: degree,
         };
-        let render = |kernel| Rasterizer::with_kernel(kernel).render(&ctx, &splats, &camera, bg).unwrap();
+        let render = |kernel| {
+            Rasterizer::with_kernel(kernel)
+                .render(&ctx, &splats, &camera, bg)
+                .unwrap()
+        };
         let image = render(RasterKernel::Shared);
-        assert_eq!(image.rgba, render(RasterKernel::Direct).rgba, "{name}: shared and direct kernels differ");
+        assert_eq!(
+            image.rgba,
+            render(RasterKernel::Direct).rgba,
+            "{name}: shared and direct kernels differ"
+        );
         let m3: Vec<[f32; 3]> = means.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
         let s3: Vec<[f32; 3]> = scales.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
         let q4: Vec<[f32; 4]> = quats.chunks(4).map(|c| [c[0], c[1], c[2], c[3]]).collect();

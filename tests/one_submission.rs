@@ -7,7 +7,9 @@ use stylos::nn::{
 };
 
 fn bf16_round(v: &[f32]) -> Vec<f32> {
-    v.iter().map(|&x| half::bf16::from_f32(x).to_f32()).collect()
+    v.iter()
+        .map(|&x| half::bf16::from_f32(x).to_f32())
+        .collect()
 }
 
 #[test]
@@ -31,16 +33,46 @@ fn mlp_block_in_one_submission_matches_cpu() {
 
     let mut batch = Batch::new(&ctx);
     let h = layernorm::layer_norm(&mut batch, &tx, Some((&tlw, &tlb)), 1e-5).unwrap();
-    let opts1 = LinearOptions { bias: Some(&tb1), activation: Activation::Gelu, ..Default::default() };
+    let opts1 = LinearOptions {
+        bias: Some(&tb1),
+        activation: Activation::Gelu,
+        ..Default::default()
+    };
     let h = linear::linear(&mut batch, &h, &tw1, opts1).unwrap();
-    let opts2 = LinearOptions { bias: Some(&tb2), residual: Some(&tx), ..Default::default() };
+    let opts2 = LinearOptions {
+        bias: Some(&tb2),
+        residual: Some(&tx),
+        ..Default::default()
+    };
     let y = linear::linear(&mut batch, &h, &tw2, opts2).unwrap();
     assert_eq!(batch.len(), 3);
     batch.submit().unwrap();
     let got = y.to_f32_vec(&ctx).unwrap();
 
     let h = layernorm::cpu::layer_norm(&x, dim, Some((&ln_w, &ln_b)), 1e-5);
-    let h = linear::cpu::linear(&h, &bf16_round(&w1), Some(&b1), None, Activation::Gelu, 1, tokens, hidden, dim, false);
-    let want = linear::cpu::linear(&h, &bf16_round(&w2), Some(&b2), Some(&x), Activation::None, 1, tokens, dim, hidden, false);
+    let h = linear::cpu::linear(
+        &h,
+        &bf16_round(&w1),
+        Some(&b1),
+        None,
+        Activation::Gelu,
+        1,
+        tokens,
+        hidden,
+        dim,
+        false,
+    );
+    let want = linear::cpu::linear(
+        &h,
+        &bf16_round(&w2),
+        Some(&b2),
+        Some(&x),
+        Activation::None,
+        1,
+        tokens,
+        dim,
+        hidden,
+        false,
+    );
     assert_close(&got, &want, 1e-4, 1e-4, "MLP block");
 }

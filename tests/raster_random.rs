@@ -3,7 +3,9 @@
 //! both quaternion orders, covariance input and a background colour.
 use rand::{Rng, SeedableRng, rngs::StdRng};
 use stylos::gpu::{GpuContext, GpuOptions, Tensor};
-use stylos::splat::raster::{QuatOrder, RasterCamera, RasterKernel, Rasterizer, Shape, Splats, cpu};
+use stylos::splat::raster::{
+    QuatOrder, RasterCamera, RasterKernel, Rasterizer, Shape, Splats, cpu,
+};
 
 struct Scene {
     means: Vec<[f32; 3]>,
@@ -150,10 +152,17 @@ fn check(
     };
     let images: Vec<_> = [RasterKernel::Shared, RasterKernel::Direct]
         .into_iter()
-        .map(|kernel| Rasterizer::with_kernel(kernel).render(ctx, &splats, cam, bg).unwrap())
+        .map(|kernel| {
+            Rasterizer::with_kernel(kernel)
+                .render(ctx, &splats, cam, bg)
+                .unwrap()
+        })
         .collect();
     // The two compositing kernels run the same arithmetic in the same order.
-    assert_eq!(images[0].rgba, images[1].rgba, "{what}: shared and direct kernels differ");
+    assert_eq!(
+        images[0].rgba, images[1].rgba,
+        "{what}: shared and direct kernels differ"
+    );
     let image = &images[0];
     let g = cpu::Gaussians {
         means: &s.means,

@@ -1,11 +1,7 @@
 use wgpu::util::DeviceExt;
 
 use crate::{
-    context::GpuContext,
-    error::Result,
-    grid::Grid,
-    kernels::Kernel,
-    profile::BatchQueries,
+    context::GpuContext, error::Result, grid::Grid, kernels::Kernel, profile::BatchQueries,
     tensor::Tensor,
 };
 
@@ -77,7 +73,12 @@ impl<'a> Batch<'a> {
         offset: u64,
     ) -> Result<()> {
         let buffers: Vec<&wgpu::Buffer> = tensors.iter().map(|t| t.buffer()).collect();
-        self.record(kernel, params, &buffers, Dispatch::Indirect(args.buffer(), offset))
+        self.record(
+            kernel,
+            params,
+            &buffers,
+            Dispatch::Indirect(args.buffer(), offset),
+        )
     }
 
     /// Records a kernel that turns the item count `count[index]` (u32, on the GPU) into indirect
@@ -85,9 +86,16 @@ impl<'a> Batch<'a> {
     /// [`Grid::linear`]. Returns the argument tensor.
     pub fn indirect_args(&mut self, count: &Tensor, index: u32, group_size: u32) -> Result<Tensor> {
         let args = Tensor::zeros(self.ctx, &[4], crate::DType::U32)?;
-        let k = self.ctx.kernel("gpu/indirect_args.wgsl", "indirect_args", &[])?;
+        let k = self
+            .ctx
+            .kernel("gpu/indirect_args.wgsl", "indirect_args", &[])?;
         let params = [index, group_size, crate::grid::MAX_GROUPS_PER_DIM, 0];
-        self.dispatch(&k, bytemuck::cast_slice(&params), &[count, &args], Grid::xyz(1, 1, 1))?;
+        self.dispatch(
+            &k,
+            bytemuck::cast_slice(&params),
+            &[count, &args],
+            Grid::xyz(1, 1, 1),
+        )?;
         Ok(args)
     }
 
@@ -139,7 +147,10 @@ impl<'a> Batch<'a> {
         // A wrong binding list is a bug in an op, but it must surface as an error, not a panic.
         #[cfg(not(target_arch = "wasm32"))]
         if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(crate::GpuError::Validation(format!("{}: {e}", kernel.label)));
+            return Err(crate::GpuError::Validation(format!(
+                "{}: {e}",
+                kernel.label
+            )));
         }
         #[cfg(target_arch = "wasm32")]
         drop(scope);

@@ -185,8 +185,7 @@ mod tests {
     #[test]
     fn every_shader_parses_and_validates() {
         use naga::valid::{Capabilities, ValidationFlags, Validator};
-        let caps =
-            Capabilities::SHADER_FLOAT16
+        let caps = Capabilities::SHADER_FLOAT16
             | Capabilities::SHADER_FLOAT16_IN_FLOAT32
             | Capabilities::SUBGROUP
             | Capabilities::SUBGROUP_BARRIER;

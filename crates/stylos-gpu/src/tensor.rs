@@ -228,9 +228,18 @@ impl Tensor {
         let mut shape = self.shape.clone();
         match shape.first_mut() {
             Some(d) if rows <= *d => *d = rows,
-            _ => return Err(GpuError::Shape(format!("cannot take {rows} rows of {:?}", self.shape))),
+            _ => {
+                return Err(GpuError::Shape(format!(
+                    "cannot take {rows} rows of {:?}",
+                    self.shape
+                )));
+            }
         }
-        Ok(Self { buffer: self.buffer.clone(), shape, dtype: self.dtype })
+        Ok(Self {
+            buffer: self.buffer.clone(),
+            shape,
+            dtype: self.dtype,
+        })
     }
 
     /// The same buffer seen with another shape of the same element count.
@@ -312,7 +321,10 @@ impl MapFuture {
 
 impl std::future::Future for MapFuture {
     type Output = std::result::Result<(), wgpu::BufferAsyncError>;
-    fn poll(self: std::pin::Pin<&mut Self>, cx: &mut std::task::Context<'_>) -> std::task::Poll<Self::Output> {
+    fn poll(
+        self: std::pin::Pin<&mut Self>,
+        cx: &mut std::task::Context<'_>,
+    ) -> std::task::Poll<Self::Output> {
         let mut st = self.state.lock().unwrap_or_else(|e| e.into_inner());
         match st.result.take() {
             Some(r) => std::task::Poll::Ready(r),
@@ -327,7 +339,11 @@ impl std::future::Future for MapFuture {
 impl GpuContext {
     /// Reads several tensors back in one submission: the single wait at the end of a job.
     pub async fn read_words_async(&self, tensors: &[&Tensor]) -> Result<Vec<Vec<u32>>> {
-        let mut encoder = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("readback"),
+            });
         let staging: Vec<wgpu::Buffer> = tensors
             .iter()
             .map(|t| {
@@ -353,7 +369,10 @@ impl GpuContext {
         staging
             .iter()
             .map(|buf| {
-                let view = buf.slice(..).get_mapped_range().map_err(|e| GpuError::Readback(e.to_string()))?;
+                let view = buf
+                    .slice(..)
+                    .get_mapped_range()
+                    .map_err(|e| GpuError::Readback(e.to_string()))?;
                 let words: Vec<u32> = bytemuck::cast_slice(&view).to_vec();
                 drop(view);
                 buf.unmap();
@@ -365,7 +384,11 @@ impl GpuContext {
     /// Reads several tensors back as f32 (halves widened) in one submission.
     pub async fn read_all_async(&self, tensors: &[&Tensor]) -> Result<Vec<Vec<f32>>> {
         let words = self.read_words_async(tensors).await?;
-        Ok(tensors.iter().zip(words).map(|(t, w)| t.words_to_f32(&w)).collect())
+        Ok(tensors
+            .iter()
+            .zip(words)
+            .map(|(t, w)| t.words_to_f32(&w))
+            .collect())
     }
 
     /// Blocking [`GpuContext::read_words_async`].

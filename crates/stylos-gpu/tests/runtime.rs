@@ -85,12 +85,26 @@ fn indirect_dispatch_sizes_come_from_the_gpu() {
         let t = Tensor::zeros(&ctx, &[n.max(1)], DType::U32).unwrap();
         let mut batch = Batch::new(&ctx);
         let args = batch.indirect_args(&count, 0, 64).unwrap();
-        batch.dispatch_indirect(&fill, bytemuck::bytes_of(&[n as u32, 0, 0, 0]), &[&t], &args, 0).unwrap();
+        batch
+            .dispatch_indirect(
+                &fill,
+                bytemuck::bytes_of(&[n as u32, 0, 0, 0]),
+                &[&t],
+                &args,
+                0,
+            )
+            .unwrap();
         batch.submit().unwrap();
         let out = t.to_u32_vec(&ctx).unwrap();
-        assert!(out.iter().take(n).enumerate().all(|(i, &v)| v == i as u32), "n = {n}");
+        assert!(
+            out.iter().take(n).enumerate().all(|(i, &v)| v == i as u32),
+            "n = {n}"
+        );
         let a = args.to_u32_vec(&ctx).unwrap();
-        assert!(a[0] <= 65_535 && a[1] <= 65_535 && (a[0] as usize * a[1] as usize * 64) >= n, "{a:?}");
+        assert!(
+            a[0] <= 65_535 && a[1] <= 65_535 && (a[0] as usize * a[1] as usize * 64) >= n,
+            "{a:?}"
+        );
     }
 }
 
@@ -100,6 +114,8 @@ fn a_wrong_binding_list_is_an_error_not_a_panic() {
     let fill = ctx.kernel("gpu/fill.wgsl", "fill", &[]).unwrap();
     let t = Tensor::zeros(&ctx, &[4], DType::U32).unwrap();
     let mut batch = Batch::new(&ctx);
-    let err = batch.dispatch(&fill, &[0; 16], &[&t, &t], Grid::xyz(1, 1, 1)).unwrap_err();
+    let err = batch
+        .dispatch(&fill, &[0; 16], &[&t, &t], Grid::xyz(1, 1, 1))
+        .unwrap_err();
     assert!(matches!(err, GpuError::Validation(_)), "{err}");
 }

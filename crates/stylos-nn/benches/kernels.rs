@@ -68,7 +68,12 @@ fn conv_row(ctx: &GpuContext, runs: usize) -> Row {
         conv2d(b, &x, &w, None, &o).unwrap();
     });
     let gflop = 2.0 * (c * c * 9 * hw * hw) as f64 / 1e9;
-    Row { key: "conv3x3_256".into(), name: "conv2d 3x3 256->256 at 128x128".into(), gflop, median_ms: ms }
+    Row {
+        key: "conv3x3_256".into(),
+        name: "conv2d 3x3 256->256 at 128x128".into(),
+        gflop,
+        median_ms: ms,
+    }
 }
 
 fn main() {

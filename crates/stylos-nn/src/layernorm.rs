@@ -6,17 +6,31 @@ use crate::params::Params;
 
 /// `(x − mean) / √(var + eps) · weight + bias` over the last dimension of `x`.
 /// `affine` is `Some((weight, bias))`, each of the last dimension's size.
-pub fn layer_norm(b: &mut Batch, x: &Tensor, affine: Option<(&Tensor, &Tensor)>, eps: f32) -> Result<Tensor> {
+pub fn layer_norm(
+    b: &mut Batch,
+    x: &Tensor,
+    affine: Option<(&Tensor, &Tensor)>,
+    eps: f32,
+) -> Result<Tensor> {
     x.expect_dtype(DType::F32, "layer_norm input")?;
-    let c = *x.shape().last().ok_or_else(|| GpuError::Shape("layer_norm of a scalar".into()))?;
+    let c = *x
+        .shape()
+        .last()
+        .ok_or_else(|| GpuError::Shape("layer_norm of a scalar".into()))?;
     if c == 0 {
-        return Err(GpuError::Shape(format!("layer_norm over an empty last dimension: {:?}", x.shape())));
+        return Err(GpuError::Shape(format!(
+            "layer_norm over an empty last dimension: {:?}",
+            x.shape()
+        )));
     }
     if let Some((w, bias)) = affine {
         for (t, name) in [(w, "weight"), (bias, "bias")] {
             t.expect_dtype(DType::F32, "layer_norm parameters")?;
             if t.numel() != c {
-                return Err(GpuError::Shape(format!("layer_norm {name} has {} values, expected {c}", t.numel())));
+                return Err(GpuError::Shape(format!(
+                    "layer_norm {name} has {} values, expected {c}",
+                    t.numel()
+                )));
             }
         }
     }
@@ -26,14 +40,29 @@ pub fn layer_norm(b: &mut Batch, x: &Tensor, affine: Option<(&Tensor, &Tensor)>,
     let placeholder = ctx.placeholder();
     let (w, bias) = affine.unwrap_or((&placeholder, &placeholder));
     let k = ctx.kernel("nn/layernorm.wgsl", "layer_norm", &[])?;
-    let params = Params::new().u(rows).u(c).f(eps).u(affine.is_some() as usize);
-    b.dispatch(&k, params.bytes(), &[x, w, bias, &out], Grid::cover(rows as u64, 64))?;
+    let params = Params::new()
+        .u(rows)
+        .u(c)
+        .f(eps)
+        .u(affine.is_some() as usize);
+    b.dispatch(
+        &k,
+        params.bytes(),
+        &[x, w, bias, &out],
+        Grid::cover(rows as u64, 64),
+    )?;
     Ok(out)
 }
 
 /// Per-head LayerNorm of queries or keys: `x [.., heads, head_dim]` normalised over `head_dim`
 /// with one `weight`/`bias` of `head_dim` values shared by all heads.
-pub fn head_norm(b: &mut Batch, x: &Tensor, weight: &Tensor, bias: &Tensor, eps: f32) -> Result<Tensor> {
+pub fn head_norm(
+    b: &mut Batch,
+    x: &Tensor,
+    weight: &Tensor,
+    bias: &Tensor,
+    eps: f32,
+) -> Result<Tensor> {
     layer_norm(b, x, Some((weight, bias)), eps)
 }
 
@@ -82,8 +111,20 @@ mod tests {
             let affine = layer_norm(&mut batch, &tx, Some((&tw, &tb)), 1e-5).unwrap();
             batch.submit().unwrap();
             let got = ctx.read_all(&[&plain, &affine]).unwrap();
-            assert_close(&got[0], &cpu::layer_norm(&x, c, None, 1e-6), 2e-5, 1e-5, &format!("plain {rows}x{c}"));
-            assert_close(&got[1], &cpu::layer_norm(&x, c, Some((&w, &bias)), 1e-5), 2e-5, 1e-5, &format!("affine {rows}x{c}"));
+            assert_close(
+                &got[0],
+                &cpu::layer_norm(&x, c, None, 1e-6),
+                2e-5,
+                1e-5,
+                &format!("plain {rows}x{c}"),
+            );
+            assert_close(
+                &got[1],
+                &cpu::layer_norm(&x, c, Some((&w, &bias)), 1e-5),
+                2e-5,
+                1e-5,
+                &format!("affine {rows}x{c}"),
+            );
         }
     }
 
@@ -102,7 +143,13 @@ mod tests {
         let y = head_norm(&mut batch, &tx, &tw, &tb, 1e-5).unwrap();
         batch.submit().unwrap();
         let got = y.to_f32_vec(&ctx).unwrap();
-        assert_close(&got, &cpu::layer_norm(&x, d, Some((&w, &bias)), 1e-5), 2e-5, 1e-5, "head norm");
+        assert_close(
+            &got,
+            &cpu::layer_norm(&x, d, Some((&w, &bias)), 1e-5),
+            2e-5,
+            1e-5,
+            "head norm",
+        );
         let wrong = Tensor::zeros(&ctx, &[d + 1], DType::F32).unwrap();
         assert!(head_norm(&mut Batch::new(&ctx), &tx, &wrong, &tb, 1e-5).is_err());
     }

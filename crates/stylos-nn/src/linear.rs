@@ -1,7 +1,7 @@
 //! GEMM / linear layer: `out = act(x·Wᵀ + bias) + residual`, W stored as f32, f16 or bf16.
-use stylos_gpu::{Batch, DType, GpuError, Grid, Result, Tensor};
 #[cfg(test)]
 use stylos_gpu::GpuContext;
+use stylos_gpu::{Batch, DType, GpuError, Grid, Result, Tensor};
 
 use crate::{activation::Activation, params::Params};
 
@@ -34,21 +34,31 @@ pub struct LinearOptions<'a> {
 pub fn linear(b: &mut Batch, x: &Tensor, w: &Tensor, opts: LinearOptions) -> Result<Tensor> {
     x.expect_dtype(DType::F32, "linear input")?;
     if !matches!(w.dtype(), DType::F32 | DType::F16 | DType::BF16) {
-        return Err(GpuError::DType(format!("linear weights must be f32, f16 or bf16, got {:?}", w.dtype())));
+        return Err(GpuError::DType(format!(
+            "linear weights must be f32, f16 or bf16, got {:?}",
+            w.dtype()
+        )));
     }
     let xs = x.shape();
     let ws = w.shape();
     if xs.is_empty() || !(ws.len() == 2 || ws.len() == 3) {
-        return Err(GpuError::Shape(format!("linear: x {xs:?}, W {ws:?} (W must be [n, k] or [batch, n, k])")));
+        return Err(GpuError::Shape(format!(
+            "linear: x {xs:?}, W {ws:?} (W must be [n, k] or [batch, n, k])"
+        )));
     }
     let k = xs[xs.len() - 1];
     let (n, wk) = (ws[ws.len() - 2], ws[ws.len() - 1]);
     if wk != k || k == 0 || n == 0 {
-        return Err(GpuError::Shape(format!("linear: x {xs:?} has k = {k} but W {ws:?} has k = {wk}")));
+        return Err(GpuError::Shape(format!(
+            "linear: x {xs:?} has k = {k} but W {ws:?} has k = {wk}"
+        )));
     }
     let (batches, m, w_batch_stride) = if ws.len() == 3 {
         if xs.len() != 3 || xs[0] != ws[0] {
-            return Err(GpuError::Shape(format!("batched linear: x {xs:?} must be [{}, m, {k}]", ws[0])));
+            return Err(GpuError::Shape(format!(
+                "batched linear: x {xs:?} must be [{}, m, {k}]",
+                ws[0]
+            )));
         }
         (ws[0], xs[1], n * k)
     } else {
@@ -60,13 +70,19 @@ pub fn linear(b: &mut Batch, x: &Tensor, w: &Tensor, opts: LinearOptions) -> Res
     if let Some(bias) = opts.bias {
         bias.expect_dtype(DType::F32, "linear bias")?;
         if bias.numel() != n {
-            return Err(GpuError::Shape(format!("linear bias has {} values, expected {n}", bias.numel())));
+            return Err(GpuError::Shape(format!(
+                "linear bias has {} values, expected {n}",
+                bias.numel()
+            )));
         }
     }
     if let Some(r) = opts.residual {
         r.expect_dtype(DType::F32, "linear residual")?;
         if r.shape() != out_shape.as_slice() {
-            return Err(GpuError::Shape(format!("linear residual {:?} must match the output {out_shape:?}", r.shape())));
+            return Err(GpuError::Shape(format!(
+                "linear residual {:?} must match the output {out_shape:?}",
+                r.shape()
+            )));
         }
     }
     let out = Tensor::zeros(ctx, &out_shape, DType::F32)?;
@@ -86,28 +102,53 @@ pub fn linear(b: &mut Batch, x: &Tensor, w: &Tensor, opts: LinearOptions) -> Res
         .u(w_batch_stride)
         .u(0);
 
-    let eight_wide = ctx.caps.subgroups && ctx.caps.subgroup_min_size == 8 && ctx.caps.subgroup_max_size == 8;
+    let eight_wide =
+        ctx.caps.subgroups && ctx.caps.subgroup_min_size == 8 && ctx.caps.subgroup_max_size == 8;
     let kernel = match opts.kernel {
         GemmKernel::Auto if k % 4 != 0 => GemmKernel::AnyK,
         GemmKernel::Auto if eight_wide => GemmKernel::Subgroup,
         GemmKernel::Auto => GemmKernel::Tiled,
         GemmKernel::Subgroup if !eight_wide => {
-            return Err(GpuError::Shape("the subgroup GEMM kernel needs 8-lane subgroups".into()));
+            return Err(GpuError::Shape(
+                "the subgroup GEMM kernel needs 8-lane subgroups".into(),
+            ));
         }
         GemmKernel::Tiled | GemmKernel::Subgroup if k % 4 != 0 => {
-            return Err(GpuError::Shape(format!("vector GEMM kernels need k % 4 == 0, got k = {k}")));
+            return Err(GpuError::Shape(format!(
+                "vector GEMM kernels need k % 4 == 0, got k = {k}"
+            )));
         }
         other => other,
     };
     let half_kind = [("HALF_KIND", w.dtype().weight_code() as f64)];
-    let suffix = if w.dtype() == DType::F32 { "f32" } else { "half" };
-    let constants: &[(&str, f64)] = if w.dtype() == DType::F32 { &[] } else { &half_kind };
+    let suffix = if w.dtype() == DType::F32 {
+        "f32"
+    } else {
+        "half"
+    };
+    let constants: &[(&str, f64)] = if w.dtype() == DType::F32 {
+        &[]
+    } else {
+        &half_kind
+    };
     let (file, entry, grid) = match kernel {
-        GemmKernel::Tiled => (format!("nn/gemm_tiled_{suffix}.wgsl"), "gemm_tiled", tile_grid(n, m, batches, 64, 64)?),
-        GemmKernel::Subgroup => (format!("nn/gemm_subgroup_{suffix}.wgsl"), "gemm_subgroup", tile_grid(n, m, batches, 32, 512)?),
+        GemmKernel::Tiled => (
+            format!("nn/gemm_tiled_{suffix}.wgsl"),
+            "gemm_tiled",
+            tile_grid(n, m, batches, 64, 64)?,
+        ),
+        GemmKernel::Subgroup => (
+            format!("nn/gemm_subgroup_{suffix}.wgsl"),
+            "gemm_subgroup",
+            tile_grid(n, m, batches, 32, 512)?,
+        ),
         _ => {
             let g = Grid::cover((m * n) as u64, 64);
-            ("nn/gemm_any_k.wgsl".to_string(), "gemm_any_k", Grid([g.0[0], g.0[1], batches as u32]))
+            (
+                "nn/gemm_any_k.wgsl".to_string(),
+                "gemm_any_k",
+                Grid([g.0[0], g.0[1], batches as u32]),
+            )
         }
     };
     let constants: Vec<(&str, f64)> = if kernel == GemmKernel::AnyK {
@@ -124,7 +165,9 @@ fn tile_grid(n: usize, m: usize, batches: usize, tile_m: usize, tile_n: usize) -
     let (gx, gy) = (n.div_ceil(tile_n), m.div_ceil(tile_m));
     let max = stylos_gpu::wgpu::Limits::default().max_compute_workgroups_per_dimension as usize;
     if gx > max || gy > max || batches > max {
-        return Err(GpuError::Shape(format!("GEMM of {m}×{n} in {batches} batches needs more workgroups than one dispatch allows")));
+        return Err(GpuError::Shape(format!(
+            "GEMM of {m}×{n} in {batches} batches needs more workgroups than one dispatch allows"
+        )));
     }
     Ok(Grid::xyz(gx as u32, gy as u32, batches as u32))
 }
@@ -149,7 +192,11 @@ pub mod cpu {
     ) -> Vec<f32> {
         let mut out = vec![0.0; batches * m * n];
         for bt in 0..batches {
-            let wb = if w_batched { &w[bt * n * k..(bt + 1) * n * k] } else { w };
+            let wb = if w_batched {
+                &w[bt * n * k..(bt + 1) * n * k]
+            } else {
+                w
+            };
             for i in 0..m {
                 let xr = &x[(bt * m + i) * k..(bt * m + i + 1) * k];
                 for j in 0..n {
@@ -187,9 +234,23 @@ mod tests {
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn check(ctx: &GpuContext, kernel: GemmKernel, dtype: DType, m: usize, n: usize, k: usize, batches: usize, w_batched: bool, seed: u64) {
+    fn check(
+        ctx: &GpuContext,
+        kernel: GemmKernel,
+        dtype: DType,
+        m: usize,
+        n: usize,
+        k: usize,
+        batches: usize,
+        w_batched: bool,
+        seed: u64,
+    ) {
         let ctx = ctx;
-        if kernel == GemmKernel::Subgroup && !(ctx.caps.subgroups && ctx.caps.subgroup_min_size == 8 && ctx.caps.subgroup_max_size == 8) {
+        if kernel == GemmKernel::Subgroup
+            && !(ctx.caps.subgroups
+                && ctx.caps.subgroup_min_size == 8
+                && ctx.caps.subgroup_max_size == 8)
+        {
             return;
         }
         let mut r = rng(seed);
@@ -199,26 +260,75 @@ mod tests {
         let bias = random_vec(&mut r, n, 1.0);
         let res = random_vec(&mut r, batches * m * n, 1.0);
         let tx = Tensor::from_f32(ctx, &[batches, m, k], &x).unwrap();
-        let wshape: Vec<usize> = if w_batched { vec![batches, n, k] } else { vec![n, k] };
+        let wshape: Vec<usize> = if w_batched {
+            vec![batches, n, k]
+        } else {
+            vec![n, k]
+        };
         let tw = Tensor::from_f32_as(ctx, &wshape, &w, dtype).unwrap();
         let tb = Tensor::from_f32(ctx, &[n], &bias).unwrap();
         let tr = Tensor::from_f32(ctx, &[batches, m, n], &res).unwrap();
         let mut batch = Batch::new(ctx);
-        let plain = linear(&mut batch, &tx, &tw, LinearOptions { kernel, ..Default::default() }).unwrap();
-        let opts = LinearOptions { bias: Some(&tb), activation: Activation::Gelu, residual: Some(&tr), kernel };
+        let plain = linear(
+            &mut batch,
+            &tx,
+            &tw,
+            LinearOptions {
+                kernel,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let opts = LinearOptions {
+            bias: Some(&tb),
+            activation: Activation::Gelu,
+            residual: Some(&tr),
+            kernel,
+        };
         let fused = linear(&mut batch, &tx, &tw, opts).unwrap();
         batch.submit().unwrap();
         let got = ctx.read_all(&[&plain, &fused]).unwrap();
         let wr = round_to(&w, dtype);
-        let want_plain = cpu::linear(&x, &wr, None, None, Activation::None, batches, m, n, k, w_batched);
-        let want_fused = cpu::linear(&x, &wr, Some(&bias), Some(&res), Activation::Gelu, batches, m, n, k, w_batched);
+        let want_plain = cpu::linear(
+            &x,
+            &wr,
+            None,
+            None,
+            Activation::None,
+            batches,
+            m,
+            n,
+            k,
+            w_batched,
+        );
+        let want_fused = cpu::linear(
+            &x,
+            &wr,
+            Some(&bias),
+            Some(&res),
+            Activation::Gelu,
+            batches,
+            m,
+            n,
+            k,
+            w_batched,
+        );
         let tol = 1e-5 * (k as f32).sqrt() * 4.0;
-        let what = format!("{kernel:?} {dtype:?} m={m} n={n} k={k} batches={batches} w_batched={w_batched}");
+        let what = format!(
+            "{kernel:?} {dtype:?} m={m} n={n} k={k} batches={batches} w_batched={w_batched}"
+        );
         assert_close(&got[0], &want_plain, tol, 1e-5, &what);
         assert_close(&got[1], &want_fused, tol, 1e-5, &format!("{what} fused"));
     }
 
-    const SHAPES: [(usize, usize, usize); 6] = [(1, 1, 4), (1, 7, 12), (33, 65, 20), (64, 64, 64), (70, 31, 132), (5, 130, 8)];
+    const SHAPES: [(usize, usize, usize); 6] = [
+        (1, 1, 4),
+        (1, 7, 12),
+        (33, 65, 20),
+        (64, 64, 64),
+        (70, 31, 132),
+        (5, 130, 8),
+    ];
 
     #[test]
     fn tiled_kernel_matches_cpu() {
@@ -229,7 +339,17 @@ mod tests {
             }
         }
         check(&ctx, GemmKernel::Tiled, DType::F32, 9, 10, 16, 3, true, 99);
-        check(&ctx, GemmKernel::Tiled, DType::BF16, 9, 10, 16, 2, false, 98);
+        check(
+            &ctx,
+            GemmKernel::Tiled,
+            DType::BF16,
+            9,
+            10,
+            16,
+            2,
+            false,
+            98,
+        );
     }
 
     #[test]
@@ -237,19 +357,62 @@ mod tests {
         let ctx = test_ctx();
         for (i, &(m, n, k)) in SHAPES.iter().enumerate() {
             for dtype in [DType::F32, DType::F16, DType::BF16] {
-                check(&ctx, GemmKernel::Subgroup, dtype, m, n, k, 1, false, 10 + i as u64);
+                check(
+                    &ctx,
+                    GemmKernel::Subgroup,
+                    dtype,
+                    m,
+                    n,
+                    k,
+                    1,
+                    false,
+                    10 + i as u64,
+                );
             }
         }
-        check(&ctx, GemmKernel::Subgroup, DType::F32, 40, 33, 16, 3, true, 97);
+        check(
+            &ctx,
+            GemmKernel::Subgroup,
+            DType::F32,
+            40,
+            33,
+            16,
+            3,
+            true,
+            97,
+        );
     }
 
     #[test]
     fn any_k_kernel_matches_cpu() {
         let ctx = test_ctx();
-        for (i, &(m, n, k)) in [(1, 1, 1), (3, 5, 7), (17, 9, 33), (2, 3, 4)].iter().enumerate() {
+        for (i, &(m, n, k)) in [(1, 1, 1), (3, 5, 7), (17, 9, 33), (2, 3, 4)]
+            .iter()
+            .enumerate()
+        {
             for dtype in [DType::F32, DType::F16, DType::BF16] {
-                check(&ctx, GemmKernel::AnyK, dtype, m, n, k, 1, false, 20 + i as u64);
-                check(&ctx, GemmKernel::Auto, dtype, m, n, k, 2, true, 30 + i as u64);
+                check(
+                    &ctx,
+                    GemmKernel::AnyK,
+                    dtype,
+                    m,
+                    n,
+                    k,
+                    1,
+                    false,
+                    20 + i as u64,
+                );
+                check(
+                    &ctx,
+                    GemmKernel::Auto,
+                    dtype,
+                    m,
+                    n,
+                    k,
+                    2,
+                    true,
+                    30 + i as u64,
+                );
             }
         }
     }
@@ -260,12 +423,21 @@ mod tests {
         let x = Tensor::zeros(&ctx, &[2, 8], DType::F32).unwrap();
         let w = Tensor::zeros(&ctx, &[3, 7], DType::F32).unwrap();
         let mut batch = Batch::new(&ctx);
-        assert!(matches!(linear(&mut batch, &x, &w, LinearOptions::default()), Err(GpuError::Shape(_))));
+        assert!(matches!(
+            linear(&mut batch, &x, &w, LinearOptions::default()),
+            Err(GpuError::Shape(_))
+        ));
         let w = Tensor::zeros(&ctx, &[3, 8], DType::F32).unwrap();
         let bias = Tensor::zeros(&ctx, &[4], DType::F32).unwrap();
-        let opts = LinearOptions { bias: Some(&bias), ..Default::default() };
+        let opts = LinearOptions {
+            bias: Some(&bias),
+            ..Default::default()
+        };
         assert!(linear(&mut batch, &x, &w, opts).is_err());
         let wi = Tensor::zeros(&ctx, &[3, 8], DType::U32).unwrap();
-        assert!(matches!(linear(&mut batch, &x, &wi, LinearOptions::default()), Err(GpuError::DType(_))));
+        assert!(matches!(
+            linear(&mut batch, &x, &wi, LinearOptions::default()),
+            Err(GpuError::DType(_))
+        ));
     }
 }

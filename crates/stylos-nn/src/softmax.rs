@@ -5,14 +5,25 @@ use crate::params::Params;
 
 pub fn softmax(b: &mut Batch, x: &Tensor) -> Result<Tensor> {
     x.expect_dtype(DType::F32, "softmax input")?;
-    let c = *x.shape().last().ok_or_else(|| GpuError::Shape("softmax of a scalar".into()))?;
+    let c = *x
+        .shape()
+        .last()
+        .ok_or_else(|| GpuError::Shape("softmax of a scalar".into()))?;
     if c == 0 {
-        return Err(GpuError::Shape(format!("softmax over an empty last dimension: {:?}", x.shape())));
+        return Err(GpuError::Shape(format!(
+            "softmax over an empty last dimension: {:?}",
+            x.shape()
+        )));
     }
     let out = Tensor::zeros(b.ctx(), x.shape(), DType::F32)?;
     let rows = x.numel() / c;
     let k = b.ctx().kernel("nn/softmax.wgsl", "softmax", &[])?;
-    b.dispatch(&k, Params::new().u(rows).u(c).bytes(), &[x, &out], Grid::cover(rows as u64, 64))?;
+    b.dispatch(
+        &k,
+        Params::new().u(rows).u(c).bytes(),
+        &[x, &out],
+        Grid::cover(rows as u64, 64),
+    )?;
     Ok(out)
 }
 
@@ -49,7 +60,13 @@ mod tests {
             batch.submit().unwrap();
             let got = y.to_f32_vec(&ctx).unwrap();
             assert!(got.iter().all(|v| v.is_finite()));
-            assert_close(&got, &cpu::softmax(&x, c), 1e-6, 1e-5, &format!("{rows}x{c}"));
+            assert_close(
+                &got,
+                &cpu::softmax(&x, c),
+                1e-6,
+                1e-5,
+                &format!("{rows}x{c}"),
+            );
         }
     }
 }

@@ -46,9 +46,14 @@ pub fn max_abs_diff(a: &[f32], b: &[f32]) -> f32 {
 /// workspace), or `None` after one line saying it is absent. With `STYLOS_REQUIRE_REFERENCE=1` an
 /// absent file is a failure instead.
 pub fn reference_path(rel: &str) -> Option<std::path::PathBuf> {
-    let root = std::env::var_os("STYLOS_REFERENCE").map(std::path::PathBuf::from).unwrap_or_else(|| {
-        std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/reference"))
-    });
+    let root = std::env::var_os("STYLOS_REFERENCE")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| {
+            std::path::PathBuf::from(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/../../../shared/reference"
+            ))
+        });
     let path = root.join(rel);
     if path.exists() {
         return Some(path);
@@ -58,6 +63,9 @@ pub fn reference_path(rel: &str) -> Option<std::path::PathBuf> {
         "STYLOS_REQUIRE_REFERENCE=1 but {} is missing",
         path.display()
     );
-    println!("skipping: no reference data at {} (set STYLOS_REFERENCE)", path.display());
+    println!(
+        "skipping: no reference data at {} (set STYLOS_REFERENCE)",
+        path.display()
+    );
     None
 }

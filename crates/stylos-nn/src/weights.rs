@@ -22,9 +22,19 @@ pub enum WeightsError {
     #[error("{file}: no tensor named `{name}`")]
     Missing { file: PathBuf, name: String },
     #[error("{file}: tensor `{name}` has shape {got:?}, expected {expected:?}")]
-    Shape { file: PathBuf, name: String, expected: Vec<usize>, got: Vec<usize> },
+    Shape {
+        file: PathBuf,
+        name: String,
+        expected: Vec<usize>,
+        got: Vec<usize>,
+    },
     #[error("{file}: tensor `{name}` is {got}, expected {expected}")]
-    DType { file: PathBuf, name: String, expected: String, got: String },
+    DType {
+        file: PathBuf,
+        name: String,
+        expected: String,
+        got: String,
+    },
     #[error("{file}: tensor `{name}` contains NaN or infinite values")]
     NonFinite { file: PathBuf, name: String },
     #[error("{file}: tensor `{name}`: {source}")]
@@ -69,7 +79,10 @@ impl std::fmt::Debug for WeightFile {
 }
 
 fn format_err(file: &Path, e: impl std::fmt::Display) -> WeightsError {
-    WeightsError::Format { file: file.to_path_buf(), problem: e.to_string() }
+    WeightsError::Format {
+        file: file.to_path_buf(),
+        problem: e.to_string(),
+    }
 }
 
 impl WeightFile {
@@ -77,7 +90,10 @@ impl WeightFile {
     #[cfg(not(target_arch = "wasm32"))]
     pub fn open(path: impl AsRef<Path>) -> Result<Self, WeightsError> {
         let path = path.as_ref().to_path_buf();
-        let io = |source| WeightsError::Io { file: path.clone(), source };
+        let io = |source| WeightsError::Io {
+            file: path.clone(),
+            source,
+        };
         let file = File::open(&path).map_err(io)?;
         // SAFETY: the map is read-only; a file truncated while open is outside what we defend against.
         let map = unsafe { memmap2::Mmap::map(&file) }.map_err(io)?;
@@ -90,8 +106,14 @@ impl WeightFile {
     }
 
     fn from_bytes_inner(path: PathBuf, map: Bytes) -> Result<Self, WeightsError> {
-        let (header_len, metadata) = SafeTensors::read_metadata(&map).map_err(|e| format_err(&path, e))?;
-        Ok(Self { path, map, data_start: 8 + header_len, metadata })
+        let (header_len, metadata) =
+            SafeTensors::read_metadata(&map).map_err(|e| format_err(&path, e))?;
+        Ok(Self {
+            path,
+            map,
+            data_start: 8 + header_len,
+            metadata,
+        })
     }
 
     pub fn path(&self) -> &Path {
@@ -105,27 +127,44 @@ impl WeightFile {
 
     /// The stored dtype and shape of `name`, if present.
     pub fn info(&self, name: &str) -> Option<(Dtype, &[usize])> {
-        self.metadata.info(name).map(|i| (i.dtype, i.shape.as_slice()))
+        self.metadata
+            .info(name)
+            .map(|i| (i.dtype, i.shape.as_slice()))
     }
 
     fn raw(&self, name: &str) -> Result<(Dtype, Vec<usize>, &[u8]), WeightsError> {
         let info = self
             .metadata
             .info(name)
-            .ok_or_else(|| WeightsError::Missing { file: self.path.clone(), name: name.to_string() })?;
+            .ok_or_else(|| WeightsError::Missing {
+                file: self.path.clone(),
+                name: name.to_string(),
+            })?;
         let (a, b) = info.data_offsets;
         let bytes = self
             .map
             .get(self.data_start + a..self.data_start + b)
-            .ok_or_else(|| format_err(&self.path, format!("tensor `{name}` lies outside the file")))?;
+            .ok_or_else(|| {
+                format_err(&self.path, format!("tensor `{name}` lies outside the file"))
+            })?;
         Ok((info.dtype, info.shape.clone(), bytes))
     }
 
     fn dtype_err(&self, name: &str, expected: &str, got: Dtype) -> WeightsError {
-        WeightsError::DType { file: self.path.clone(), name: name.into(), expected: expected.into(), got: format!("{got:?}") }
+        WeightsError::DType {
+            file: self.path.clone(),
+            name: name.into(),
+            expected: expected.into(),
+            got: format!("{got:?}"),
+        }
     }
 
-    fn check_shape(&self, name: &str, shape: &[usize], expected: Option<&[usize]>) -> Result<(), WeightsError> {
+    fn check_shape(
+        &self,
+        name: &str,
+        shape: &[usize],
+        expected: Option<&[usize]>,
+    ) -> Result<(), WeightsError> {
         match expected {
             Some(e) if e != shape => Err(WeightsError::Shape {
                 file: self.path.clone(),
@@ -138,18 +177,34 @@ impl WeightFile {
     }
 
     /// A floating-point tensor widened to f32, with its shape. NaN or infinite values are an error.
-    pub fn f32(&self, name: &str, expected_shape: Option<&[usize]>) -> Result<(Vec<usize>, Vec<f32>), WeightsError> {
+    pub fn f32(
+        &self,
+        name: &str,
+        expected_shape: Option<&[usize]>,
+    ) -> Result<(Vec<usize>, Vec<f32>), WeightsError> {
         let (dtype, shape, bytes) = self.raw(name)?;
         self.check_shape(name, &shape, expected_shape)?;
-        let halves = || bytes.chunks_exact(2).map(|c| u16::from_le_bytes([c[0], c[1]]));
+        let halves = || {
+            bytes
+                .chunks_exact(2)
+                .map(|c| u16::from_le_bytes([c[0], c[1]]))
+        };
         let values: Vec<f32> = match dtype {
-            Dtype::F32 => bytes.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect(),
+            Dtype::F32 => bytes
+                .chunks_exact(4)
+                .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+                .collect(),
             Dtype::F16 => halves().map(|h| half::f16::from_bits(h).to_f32()).collect(),
-            Dtype::BF16 => halves().map(|h| half::bf16::from_bits(h).to_f32()).collect(),
+            Dtype::BF16 => halves()
+                .map(|h| half::bf16::from_bits(h).to_f32())
+                .collect(),
             other => return Err(self.dtype_err(name, "F32, F16 or BF16", other)),
         };
         if values.iter().any(|v| !v.is_finite()) {
-            return Err(WeightsError::NonFinite { file: self.path.clone(), name: name.into() });
+            return Err(WeightsError::NonFinite {
+                file: self.path.clone(),
+                name: name.into(),
+            });
         }
         Ok((shape, values))
     }
@@ -160,26 +215,51 @@ impl WeightFile {
         if dtype != Dtype::I32 {
             return Err(self.dtype_err(name, "I32", dtype));
         }
-        Ok((shape, bytes.chunks_exact(4).map(|c| i32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect()))
+        Ok((
+            shape,
+            bytes
+                .chunks_exact(4)
+                .map(|c| i32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+                .collect(),
+        ))
     }
 
     /// Uploads `name` as stored: F32 as f32, F16 and BF16 packed two per word (no f32 copy).
-    pub fn upload(&self, ctx: &GpuContext, name: &str, expected_shape: Option<&[usize]>) -> Result<Tensor, WeightsError> {
+    pub fn upload(
+        &self,
+        ctx: &GpuContext,
+        name: &str,
+        expected_shape: Option<&[usize]>,
+    ) -> Result<Tensor, WeightsError> {
         let (dtype, shape, bytes) = self.raw(name)?;
         self.check_shape(name, &shape, expected_shape)?;
-        let gpu = |source| WeightsError::Gpu { file: self.path.clone(), name: name.into(), source };
+        let gpu = |source| WeightsError::Gpu {
+            file: self.path.clone(),
+            name: name.into(),
+            source,
+        };
         match dtype {
             Dtype::F32 => {
                 let (_, values) = self.f32(name, None)?;
                 Tensor::from_f32(ctx, &shape, &values).map_err(gpu)
             }
             Dtype::F16 | Dtype::BF16 => {
-                let bits: Vec<u16> = bytes.chunks_exact(2).map(|c| u16::from_le_bytes([c[0], c[1]])).collect();
+                let bits: Vec<u16> = bytes
+                    .chunks_exact(2)
+                    .map(|c| u16::from_le_bytes([c[0], c[1]]))
+                    .collect();
                 let exp_mask = if dtype == Dtype::F16 { 0x7c00 } else { 0x7f80 };
                 if bits.iter().any(|&b| b & exp_mask == exp_mask) {
-                    return Err(WeightsError::NonFinite { file: self.path.clone(), name: name.into() });
+                    return Err(WeightsError::NonFinite {
+                        file: self.path.clone(),
+                        name: name.into(),
+                    });
                 }
-                let kind = if dtype == Dtype::F16 { DType::F16 } else { DType::BF16 };
+                let kind = if dtype == Dtype::F16 {
+                    DType::F16
+                } else {
+                    DType::BF16
+                };
                 Tensor::from_half_bits(ctx, &shape, &bits, kind).map_err(gpu)
             }
             other => Err(self.dtype_err(name, "F32, F16 or BF16", other)),
@@ -211,16 +291,35 @@ mod tests {
     }
 
     fn tmp(name: &str) -> PathBuf {
-        std::env::temp_dir().join(format!("stylos-weights-{}-{name}.safetensors", std::process::id()))
+        std::env::temp_dir().join(format!(
+            "stylos-weights-{}-{name}.safetensors",
+            std::process::id()
+        ))
     }
 
     #[test]
     fn reads_every_float_dtype_and_uploads_halves_packed() {
         let path = tmp("ok");
-        let f32s: Vec<u8> = [1.0f32, -2.0, 0.5].iter().flat_map(|v| v.to_le_bytes()).collect();
-        let bf16s: Vec<u8> = [1.0f32, -2.0, 0.5].iter().flat_map(|&v| half::bf16::from_f32(v).to_le_bytes()).collect();
-        let f16s: Vec<u8> = [1.0f32, -2.0, 0.5].iter().flat_map(|&v| half::f16::from_f32(v).to_le_bytes()).collect();
-        write_file(&path, &[("a", "F32", vec![3], f32s), ("b", "BF16", vec![1, 3], bf16s), ("c", "F16", vec![3], f16s)]);
+        let f32s: Vec<u8> = [1.0f32, -2.0, 0.5]
+            .iter()
+            .flat_map(|v| v.to_le_bytes())
+            .collect();
+        let bf16s: Vec<u8> = [1.0f32, -2.0, 0.5]
+            .iter()
+            .flat_map(|&v| half::bf16::from_f32(v).to_le_bytes())
+            .collect();
+        let f16s: Vec<u8> = [1.0f32, -2.0, 0.5]
+            .iter()
+            .flat_map(|&v| half::f16::from_f32(v).to_le_bytes())
+            .collect();
+        write_file(
+            &path,
+            &[
+                ("a", "F32", vec![3], f32s),
+                ("b", "BF16", vec![1, 3], bf16s),
+                ("c", "F16", vec![3], f16s),
+            ],
+        );
         let w = WeightFile::open(&path).unwrap();
         assert_eq!(w.names(), vec!["a", "b", "c"]);
         for name in ["a", "b", "c"] {
@@ -231,28 +330,56 @@ mod tests {
         assert_eq!(t.dtype(), DType::BF16);
         assert_eq!(t.to_f32_vec(&ctx).unwrap(), vec![1.0, -2.0, 0.5]);
         let err = w.upload(&ctx, "b", Some(&[3])).unwrap_err().to_string();
-        assert!(err.contains("shape [1, 3], expected [3]") && err.contains("stylos-weights"), "{err}");
-        assert!(matches!(w.f32("zzz", None), Err(WeightsError::Missing { .. })));
+        assert!(
+            err.contains("shape [1, 3], expected [3]") && err.contains("stylos-weights"),
+            "{err}"
+        );
+        assert!(matches!(
+            w.f32("zzz", None),
+            Err(WeightsError::Missing { .. })
+        ));
         std::fs::remove_file(path).ok();
     }
 
     #[test]
     fn bad_files_get_one_line_errors_naming_the_file() {
         let path = tmp("bad");
-        let nan: Vec<u8> = [1.0f32, f32::NAN].iter().flat_map(|v| v.to_le_bytes()).collect();
-        write_file(&path, &[("n", "F32", vec![2], nan), ("i", "I32", vec![1], 7i32.to_le_bytes().to_vec())]);
+        let nan: Vec<u8> = [1.0f32, f32::NAN]
+            .iter()
+            .flat_map(|v| v.to_le_bytes())
+            .collect();
+        write_file(
+            &path,
+            &[
+                ("n", "F32", vec![2], nan),
+                ("i", "I32", vec![1], 7i32.to_le_bytes().to_vec()),
+            ],
+        );
         let w = WeightFile::open(&path).unwrap();
-        assert!(matches!(w.f32("n", None), Err(WeightsError::NonFinite { .. })));
+        assert!(matches!(
+            w.f32("n", None),
+            Err(WeightsError::NonFinite { .. })
+        ));
         assert!(matches!(w.f32("i", None), Err(WeightsError::DType { .. })));
         assert_eq!(w.i32("i").unwrap().1, vec![7]);
         // Truncated data, a garbage header, an empty file, a missing file.
         let bytes = std::fs::read(&path).unwrap();
-        for contents in [&bytes[..bytes.len() - 3], b"\xff\xff\xff\xff\xff\xff\xff\x7fjunk".as_slice(), b"".as_slice()] {
+        for contents in [
+            &bytes[..bytes.len() - 3],
+            b"\xff\xff\xff\xff\xff\xff\xff\x7fjunk".as_slice(),
+            b"".as_slice(),
+        ] {
             std::fs::write(&path, contents).unwrap();
             let err = WeightFile::open(&path).unwrap_err().to_string();
-            assert!(err.contains(&*path.to_string_lossy()) && !err.contains('\n'), "{err}");
+            assert!(
+                err.contains(&*path.to_string_lossy()) && !err.contains('\n'),
+                "{err}"
+            );
         }
         std::fs::remove_file(&path).ok();
-        assert!(matches!(WeightFile::open(&path), Err(WeightsError::Io { .. })));
+        assert!(matches!(
+            WeightFile::open(&path),
+            Err(WeightsError::Io { .. })
+        ));
     }
 }

@@ -61,18 +61,29 @@ pub fn fuse(
 ) -> Result<Fused, FusionError> {
     let n = confidence.numel();
     if positions.shape() != [n, 3] {
-        return Err(FusionError::Input(format!("positions {:?} must be [{n}, 3]", positions.shape())));
+        return Err(FusionError::Input(format!(
+            "positions {:?} must be [{n}, 3]",
+            positions.shape()
+        )));
     }
     for f in features {
         if f.shape().first() != Some(&n) || f.dtype() != DType::F32 {
-            return Err(FusionError::Input(format!("features {:?} {:?} must be f32 [{n}, F]", f.shape(), f.dtype())));
+            return Err(FusionError::Input(format!(
+                "features {:?} {:?} must be f32 [{n}, F]",
+                f.shape(),
+                f.dtype()
+            )));
         }
     }
     if !(voxel_size.is_finite() && voxel_size > 0.0) {
-        return Err(FusionError::Input(format!("voxel size must be positive and finite, got {voxel_size}")));
+        return Err(FusionError::Input(format!(
+            "voxel size must be positive and finite, got {voxel_size}"
+        )));
     }
     if n >= (1 << 31) {
-        return Err(FusionError::Input(format!("{n} points are more than one fusion can index")));
+        return Err(FusionError::Input(format!(
+            "{n} points are more than one fusion can index"
+        )));
     }
     let cap = n.max(1);
     let u32s = |len: usize| Tensor::zeros(ctx, &[len], DType::U32);
@@ -98,37 +109,91 @@ pub fn fuse(
     let mut b = Batch::new(ctx);
     let nn = n as u32;
     let p = params([nn, voxel_size.to_bits(), 0, 0]);
-    b.dispatch(&*k("voxel/voxel_keys.wgsl", "voxel_keys")?, bytemuck::cast_slice(&p), &[positions, &key_lo, &key_hi, &status], cover(n, 256))?;
+    b.dispatch(
+        &*k("voxel/voxel_keys.wgsl", "voxel_keys")?,
+        bytemuck::cast_slice(&p),
+        &[positions, &key_lo, &key_hi, &status],
+        cover(n, 256),
+    )?;
     let p = params([nn, slots as u32 - 1, 0, 0]);
-    b.dispatch(&*k("voxel/voxel_insert.wgsl", "voxel_insert")?, bytemuck::cast_slice(&p), &[&key_lo, &key_hi, &owner, &slot_of_point], cover(n, 256))?;
+    b.dispatch(
+        &*k("voxel/voxel_insert.wgsl", "voxel_insert")?,
+        bytemuck::cast_slice(&p),
+        &[&key_lo, &key_hi, &owner, &slot_of_point],
+        cover(n, 256),
+    )?;
     let p = params([slots as u32, 0, 0, 0]);
     b.dispatch(
         &*k("voxel/voxel_compact.wgsl", "voxel_compact")?,
         bytemuck::cast_slice(&p),
-        &[&owner, &key_lo, &key_hi, &count, &unique_lo, &unique_hi, &unique_slot],
+        &[
+            &owner,
+            &key_lo,
+            &key_hi,
+            &count,
+            &unique_lo,
+            &unique_hi,
+            &unique_slot,
+        ],
         cover(slots, 256),
     )?;
-    let sorted = radix_sort(&mut b, &unique_lo, Some(&unique_hi), &unique_slot, &count, 63)?;
-    let sorted_hi = sorted.hi.as_ref().ok_or_else(|| GpuError::Shape("64-bit sort lost its high keys".into()))?;
+    let sorted = radix_sort(
+        &mut b,
+        &unique_lo,
+        Some(&unique_hi),
+        &unique_slot,
+        &count,
+        63,
+    )?;
+    let sorted_hi = sorted
+        .hi
+        .as_ref()
+        .ok_or_else(|| GpuError::Shape("64-bit sort lost its high keys".into()))?;
     let voxel_args = b.indirect_args(&count, 0, 256)?;
     b.dispatch_indirect(
         &*k("voxel/voxel_rank.wgsl", "voxel_rank")?,
         &[0; 16],
-        &[&count, &sorted.lo, sorted_hi, &sorted.values, &voxel_of_slot, &keys],
+        &[
+            &count,
+            &sorted.lo,
+            sorted_hi,
+            &sorted.values,
+            &voxel_of_slot,
+            &keys,
+        ],
         &voxel_args,
         0,
     )?;
     let p = params([nn, 0, 0, 0]);
-    b.dispatch(&*k("voxel/voxel_inverse.wgsl", "voxel_inverse")?, bytemuck::cast_slice(&p), &[&slot_of_point, &voxel_of_slot, &inverse, &point_index], cover(n, 256))?;
+    b.dispatch(
+        &*k("voxel/voxel_inverse.wgsl", "voxel_inverse")?,
+        bytemuck::cast_slice(&p),
+        &[&slot_of_point, &voxel_of_slot, &inverse, &point_index],
+        cover(n, 256),
+    )?;
     // Voxel indices are < N, so only as many bits as N needs take part in the sort.
     let bits = (usize::BITS - cap.leading_zeros()).max(1);
     let by_voxel = radix_sort(&mut b, &inverse, None, &point_index, &n_count, bits)?;
-    b.dispatch(&*k("voxel/voxel_starts.wgsl", "voxel_starts")?, bytemuck::cast_slice(&p), &[&by_voxel.lo, &start], cover(n, 256))?;
+    b.dispatch(
+        &*k("voxel/voxel_starts.wgsl", "voxel_starts")?,
+        bytemuck::cast_slice(&p),
+        &[&by_voxel.lo, &start],
+        cover(n, 256),
+    )?;
     let voxel_args64 = b.indirect_args(&count, 0, 64)?;
     b.dispatch_indirect(
         &*k("voxel/voxel_weights.wgsl", "voxel_weights")?,
         &[0; 16],
-        &[&count, &start, &by_voxel.values, confidence, positions, &weights, &means, &counts],
+        &[
+            &count,
+            &start,
+            &by_voxel.values,
+            confidence,
+            positions,
+            &weights,
+            &means,
+            &counts,
+        ],
         &voxel_args64,
         0,
     )?;
@@ -154,7 +219,10 @@ pub fn fuse(
         return Err(FusionError::NonFinite { count: non_finite });
     }
     if out_of_range > 0 {
-        return Err(FusionError::OutOfRange { count: out_of_range, voxel_size });
+        return Err(FusionError::OutOfRange {
+            count: out_of_range,
+            voxel_size,
+        });
     }
     let voxels = if n == 0 { 0 } else { voxels };
     let features = fused
@@ -189,7 +257,13 @@ pub mod cpu {
         p.map(|v| (v / voxel_size).round_ties_even() as i32)
     }
 
-    pub fn fuse(positions: &[[f32; 3]], confidence: &[f32], features: &[f32], channels: usize, voxel_size: f32) -> Fused {
+    pub fn fuse(
+        positions: &[[f32; 3]],
+        confidence: &[f32],
+        features: &[f32],
+        channels: usize,
+        voxel_size: f32,
+    ) -> Fused {
         let point_keys: Vec<[i32; 3]> = positions.iter().map(|&p| key(p, voxel_size)).collect();
         let mut index: BTreeMap<[i32; 3], u32> = point_keys.iter().map(|&k| (k, 0)).collect();
         for (i, v) in index.values_mut().enumerate() {
@@ -208,7 +282,11 @@ pub mod cpu {
             sum[v as usize] += (confidence[i] - max[v as usize]).exp();
             counts[v as usize] += 1;
         }
-        let weights: Vec<f32> = inverse.iter().enumerate().map(|(i, &v)| (confidence[i] - max[v as usize]).exp() / (sum[v as usize] + 1e-6)).collect();
+        let weights: Vec<f32> = inverse
+            .iter()
+            .enumerate()
+            .map(|(i, &v)| (confidence[i] - max[v as usize]).exp() / (sum[v as usize] + 1e-6))
+            .collect();
         let mut means = vec![[0.0f32; 3]; nv];
         let mut fused = vec![0.0f32; nv * channels];
         for (i, &v) in inverse.iter().enumerate() {
@@ -220,7 +298,14 @@ pub mod cpu {
                 fused[v * channels + c] += weights[i] * features[i * channels + c];
             }
         }
-        Fused { keys, means, features: fused, counts, inverse, weights }
+        Fused {
+            keys,
+            means,
+            features: fused,
+            counts,
+            inverse,
+            weights,
+        }
     }
 }
 
@@ -240,15 +325,26 @@ mod tests {
     fn close(a: &[f32], b: &[f32], tol: f32, what: &str) {
         assert_eq!(a.len(), b.len(), "{what}: length");
         for (i, (x, y)) in a.iter().zip(b).enumerate() {
-            assert!((x - y).abs() <= tol * (1.0 + y.abs()), "{what}[{i}]: {x} vs {y}");
+            assert!(
+                (x - y).abs() <= tol * (1.0 + y.abs()),
+                "{what}[{i}]: {x} vs {y}"
+            );
         }
     }
 
-    fn check(ctx: &GpuContext, positions: &[[f32; 3]], voxel_size: f32, channels: usize, seed: u64) {
+    fn check(
+        ctx: &GpuContext,
+        positions: &[[f32; 3]],
+        voxel_size: f32,
+        channels: usize,
+        seed: u64,
+    ) {
         let mut r = StdRng::seed_from_u64(seed);
         let n = positions.len();
         let conf: Vec<f32> = (0..n).map(|_| r.random_range(-3.0..3.0)).collect();
-        let feats: Vec<f32> = (0..n * channels).map(|_| r.random_range(-1.0..1.0)).collect();
+        let feats: Vec<f32> = (0..n * channels)
+            .map(|_| r.random_range(-1.0..1.0))
+            .collect();
         let flat: Vec<f32> = positions.iter().flatten().copied().collect();
         let tp = Tensor::from_f32(ctx, &[n, 3], &flat).unwrap();
         let tc = Tensor::from_f32(ctx, &[n], &conf).unwrap();
@@ -259,21 +355,37 @@ mod tests {
         assert_eq!(got.voxels, want.keys.len(), "{what}: voxel count");
         let t = [&got.keys, &got.counts, &got.inverse];
         let words = ctx.read_words(&t).unwrap();
-        let keys: Vec<i32> = words[0][..3 * got.voxels].iter().map(|&w| w as i32).collect();
+        let keys: Vec<i32> = words[0][..3 * got.voxels]
+            .iter()
+            .map(|&w| w as i32)
+            .collect();
         let want_keys: Vec<i32> = want.keys.iter().flatten().copied().collect();
         // Per point: the key the GPU gave it against the CPU's, to tell key flips from order bugs.
         for (i, &v) in words[2][..n].iter().enumerate() {
-            let g = [keys[3 * v as usize], keys[3 * v as usize + 1], keys[3 * v as usize + 2]];
+            let g = [
+                keys[3 * v as usize],
+                keys[3 * v as usize + 1],
+                keys[3 * v as usize + 2],
+            ];
             let c = cpu::key(positions[i], voxel_size);
             if g != c {
                 let q = positions[i].map(|x| x as f64 / voxel_size as f64);
-                panic!("{what}: point {i} at {:?} (p/size = {q:?}) has key {g:?} on the GPU, {c:?} on the CPU", positions[i]);
+                panic!(
+                    "{what}: point {i} at {:?} (p/size = {q:?}) has key {g:?} on the GPU, {c:?} on the CPU",
+                    positions[i]
+                );
             }
         }
         same(&keys, &want_keys, &format!("{what}: keys"));
-        same(&words[1][..got.voxels], &want.counts, &format!("{what}: counts"));
+        same(
+            &words[1][..got.voxels],
+            &want.counts,
+            &format!("{what}: counts"),
+        );
         same(&words[2][..n], &want.inverse, &format!("{what}: inverse"));
-        let f = ctx.read_all(&[&got.means, &got.features[0], &got.weights]).unwrap();
+        let f = ctx
+            .read_all(&[&got.means, &got.features[0], &got.weights])
+            .unwrap();
         let want_means: Vec<f32> = want.means.iter().flatten().copied().collect();
         close(&f[0], &want_means, 1e-5, &format!("{what}: means"));
         close(&f[1], &want.features, 1e-5, &format!("{what}: features"));
@@ -281,7 +393,15 @@ mod tests {
     }
 
     fn random_points(r: &mut StdRng, n: usize, extent: f32) -> Vec<[f32; 3]> {
-        (0..n).map(|_| [r.random_range(-extent..extent), r.random_range(-extent..extent), r.random_range(-extent..extent)]).collect()
+        (0..n)
+            .map(|_| {
+                [
+                    r.random_range(-extent..extent),
+                    r.random_range(-extent..extent),
+                    r.random_range(-extent..extent),
+                ]
+            })
+            .collect()
     }
 
     #[test]
@@ -293,15 +413,23 @@ mod tests {
         // About one point per voxel, negative coordinates included.
         check(&ctx, &random_points(&mut r, 3000, 10.0), 0.002, 3, 2);
         // Points exactly on voxel boundaries (k + 0.5): ties go to the even key.
-        let boundary: Vec<[f32; 3]> = (-20..20).map(|i| [i as f32 + 0.5, -(i as f32) - 0.5, 0.5 * i as f32]).collect();
+        let boundary: Vec<[f32; 3]> = (-20..20)
+            .map(|i| [i as f32 + 0.5, -(i as f32) - 0.5, 0.5 * i as f32])
+            .collect();
         check(&ctx, &boundary, 1.0, 2, 3);
         check(&ctx, &[[0.1, 0.2, 0.3]], 0.5, 1, 4);
         // Quotients within a hair of a half-integer, where an inexact division flips the key:
         // 0.56500006 / 0.002 rounds to exactly 282.5 in f32 (so key 282), 0.1 ulp from the midpoint.
-        let mut near: Vec<[f32; 3]> = vec![[0.56500006, -0.56500006, 0.001], [0.0009999999, 0.0010000001, 0.003]];
+        let mut near: Vec<[f32; 3]> = vec![
+            [0.56500006, -0.56500006, 0.001],
+            [0.0009999999, 0.0010000001, 0.003],
+        ];
         for k in [-300i32, -7, 0, 1, 2, 141, 1000] {
             let h = (k as f32 + 0.5) * 0.002;
-            let (lo, hi) = (f32::from_bits(h.to_bits() - 1), f32::from_bits(h.to_bits() + 1));
+            let (lo, hi) = (
+                f32::from_bits(h.to_bits() - 1),
+                f32::from_bits(h.to_bits() + 1),
+            );
             near.push([h, lo, hi]);
         }
         check(&ctx, &near, 0.002, 1, 6);
@@ -320,12 +448,35 @@ mod tests {
         let mk = |pts: &[f32]| Tensor::from_f32(&ctx, &[pts.len() / 3, 3], pts).unwrap();
         let conf = Tensor::from_f32(&ctx, &[2], &[0.0, 0.0]).unwrap();
         let f = Tensor::from_f32(&ctx, &[2, 1], &[0.0, 0.0]).unwrap();
-        let err = fuse(&ctx, &mk(&[0.0, f32::NAN, 0.0, 1.0, 1.0, 1.0]), &conf, &[&f], 0.1).err().unwrap();
+        let err = fuse(
+            &ctx,
+            &mk(&[0.0, f32::NAN, 0.0, 1.0, 1.0, 1.0]),
+            &conf,
+            &[&f],
+            0.1,
+        )
+        .err()
+        .unwrap();
         assert!(matches!(err, FusionError::NonFinite { count: 1 }), "{err}");
-        let err = fuse(&ctx, &mk(&[0.0, 0.0, 0.0, 1e9, 1.0, 1.0]), &conf, &[&f], 0.1).err().unwrap();
+        let err = fuse(
+            &ctx,
+            &mk(&[0.0, 0.0, 0.0, 1e9, 1.0, 1.0]),
+            &conf,
+            &[&f],
+            0.1,
+        )
+        .err()
+        .unwrap();
         assert!(matches!(err, FusionError::OutOfRange { .. }), "{err}");
         assert!(fuse(&ctx, &mk(&[0.0; 6]), &conf, &[&f], 0.0).is_err());
-        let empty = fuse(&ctx, &Tensor::zeros(&ctx, &[0, 3], DType::F32).unwrap(), &Tensor::zeros(&ctx, &[0], DType::F32).unwrap(), &[], 0.1).unwrap();
+        let empty = fuse(
+            &ctx,
+            &Tensor::zeros(&ctx, &[0, 3], DType::F32).unwrap(),
+            &Tensor::zeros(&ctx, &[0], DType::F32).unwrap(),
+            &[],
+            0.1,
+        )
+        .unwrap();
         assert_eq!(empty.voxels, 0);
     }
 }

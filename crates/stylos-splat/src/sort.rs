@@ -22,12 +22,22 @@ pub fn radix_sort(
     let capacity = lo.numel();
     let max_bits = if hi.is_some() { 64 } else { 32 };
     if bits == 0 || bits > max_bits {
-        return Err(GpuError::Shape(format!("radix sort of {bits}-bit keys (at most {max_bits})")));
+        return Err(GpuError::Shape(format!(
+            "radix sort of {bits}-bit keys (at most {max_bits})"
+        )));
     }
-    for (t, what) in [(Some(lo), "keys"), (hi, "high keys"), (Some(values), "values")] {
+    for (t, what) in [
+        (Some(lo), "keys"),
+        (hi, "high keys"),
+        (Some(values), "values"),
+    ] {
         if let Some(t) = t {
             if t.numel() != capacity || !matches!(t.dtype(), DType::U32 | DType::I32) {
-                return Err(GpuError::Shape(format!("radix sort {what}: {:?} {:?}, expected {capacity} u32", t.shape(), t.dtype())));
+                return Err(GpuError::Shape(format!(
+                    "radix sort {what}: {:?} {:?}, expected {capacity} u32",
+                    t.shape(),
+                    t.dtype()
+                )));
             }
         }
     }
@@ -58,7 +68,13 @@ pub fn radix_sort(
         let hi_out = hi_b.as_ref().unwrap_or(&hi_sink);
         b.dispatch_indirect(&k_hist, params, &[count, &lo_a, hi_in, &hist], &args, 0)?;
         b.dispatch(&k_scan, params, &[count, &hist], Grid::xyz(1, 1, 1))?;
-        b.dispatch_indirect(&k_scatter, params, &[count, &hist, &lo_a, hi_in, &val_a, &lo_b, hi_out, &val_b], &args, 0)?;
+        b.dispatch_indirect(
+            &k_scatter,
+            params,
+            &[count, &hist, &lo_a, hi_in, &val_a, &lo_b, hi_out, &val_b],
+            &args,
+            0,
+        )?;
         std::mem::swap(&mut lo_a, &mut lo_b);
         std::mem::swap(&mut val_a, &mut val_b);
         std::mem::swap(&mut hi_a, &mut hi_b);
@@ -73,7 +89,11 @@ pub fn radix_sort(
             val_b = spare(values)?;
         }
     }
-    Ok(Sorted { lo: lo_a, hi: hi_a, values: val_a })
+    Ok(Sorted {
+        lo: lo_a,
+        hi: hi_a,
+        values: val_a,
+    })
 }
 
 /// CPU reference: a stable sort of (key, value) pairs by key.
@@ -93,9 +113,23 @@ mod tests {
 
     fn check(ctx: &GpuContext, n: usize, capacity: usize, bits: u32, wide: bool, seed: u64) {
         let mut r = StdRng::seed_from_u64(seed);
-        let mask = if bits == 64 { u64::MAX } else { (1u64 << bits) - 1 };
+        let mask = if bits == 64 {
+            u64::MAX
+        } else {
+            (1u64 << bits) - 1
+        };
         // Few distinct keys, so stability matters.
-        let keys: Vec<u64> = (0..capacity).map(|_| r.random::<u64>() & mask & if r.random_bool(0.5) { 0xff00_0000_0000_00ff } else { u64::MAX }).collect();
+        let keys: Vec<u64> = (0..capacity)
+            .map(|_| {
+                r.random::<u64>()
+                    & mask
+                    & if r.random_bool(0.5) {
+                        0xff00_0000_0000_00ff
+                    } else {
+                        u64::MAX
+                    }
+            })
+            .collect();
         let values: Vec<u32> = (0..capacity as u32).collect();
         let lo: Vec<u32> = keys.iter().map(|&k| k as u32).collect();
         let hi: Vec<u32> = keys.iter().map(|&k| (k >> 32) as u32).collect();
@@ -104,16 +138,35 @@ mod tests {
         let t_val = Tensor::from_u32(ctx, &[capacity], &values).unwrap();
         let t_count = Tensor::from_u32(ctx, &[1], &[n as u32]).unwrap();
         let mut batch = Batch::new(ctx);
-        let sorted = radix_sort(&mut batch, &t_lo, wide.then_some(&t_hi), &t_val, &t_count, bits).unwrap();
+        let sorted = radix_sort(
+            &mut batch,
+            &t_lo,
+            wide.then_some(&t_hi),
+            &t_val,
+            &t_count,
+            bits,
+        )
+        .unwrap();
         batch.submit().unwrap();
         let got_lo = sorted.lo.to_u32_vec(ctx).unwrap();
         let got_val = sorted.values.to_u32_vec(ctx).unwrap();
         let got_hi = sorted.hi.as_ref().map(|h| h.to_u32_vec(ctx).unwrap());
-        let used: Vec<u64> = keys[..n].iter().map(|&k| if wide { k } else { k & 0xffff_ffff }).collect();
+        let used: Vec<u64> = keys[..n]
+            .iter()
+            .map(|&k| if wide { k } else { k & 0xffff_ffff })
+            .collect();
         let (want_keys, want_vals) = cpu::radix_sort(&used, &values[..n]);
         let what = format!("n={n} capacity={capacity} bits={bits} wide={wide}");
-        assert_eq!(t_lo.to_u32_vec(ctx).unwrap(), lo, "{what}: input keys untouched");
-        assert_eq!(t_val.to_u32_vec(ctx).unwrap(), values, "{what}: input values untouched");
+        assert_eq!(
+            t_lo.to_u32_vec(ctx).unwrap(),
+            lo,
+            "{what}: input keys untouched"
+        );
+        assert_eq!(
+            t_val.to_u32_vec(ctx).unwrap(),
+            values,
+            "{what}: input values untouched"
+        );
         assert_eq!(&got_val[..n], &want_vals[..], "{what}: values");
         for i in 0..n {
             let k = got_lo[i] as u64 | got_hi.as_ref().map_or(0, |h| (h[i] as u64) << 32);
