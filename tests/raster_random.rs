@@ -177,12 +177,12 @@ fn check(
     let (rgba, depth) = cpu::render(&g, cam, bg);
     // f32 on the GPU against f64 on the CPU; a pixel whose transmittance lands right at a threshold
     // can legitimately differ, so allow a handful of such pixels and bound the rest tightly.
-    let mut bad = 0;
-    for i in 0..rgba.len() {
-        if (image.rgba[i] - rgba[i]).abs() > 1e-4 + 1e-3 * rgba[i].abs() {
-            bad += 1;
-        }
-    }
+    let bad = image
+        .rgba
+        .iter()
+        .zip(&rgba)
+        .filter(|(g, c)| (*g - *c).abs() > 1e-4 + 1e-3 * c.abs())
+        .count();
     let pixels = (cam.width * cam.height) as usize;
     if n >= 40 {
         let covered = (0..pixels).filter(|&i| rgba[4 * i + 3] > 0.05).count();

@@ -404,6 +404,17 @@ impl GpuContext {
     }
 }
 
+impl Tensor {
+    /// Wraps an existing buffer (no size check: the caller made it).
+    pub fn from_raw_buffer(buffer: wgpu::Buffer, shape: &[usize], dtype: DType) -> Self {
+        Self {
+            buffer,
+            shape: shape.to_vec(),
+            dtype,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -421,16 +432,5 @@ mod tests {
         }
         // bf16 is the upper half of an f32.
         assert_eq!(pack_halves(&[1.0], DType::BF16)[0], 1.0f32.to_bits() >> 16);
-    }
-}
-
-impl Tensor {
-    /// Wraps an existing buffer (no size check: the caller made it).
-    pub fn from_raw_buffer(buffer: wgpu::Buffer, shape: &[usize], dtype: DType) -> Self {
-        Self {
-            buffer,
-            shape: shape.to_vec(),
-            dtype,
-        }
     }
 }

@@ -105,7 +105,7 @@ pub fn linear(b: &mut Batch, x: &Tensor, w: &Tensor, opts: LinearOptions) -> Res
     let eight_wide =
         ctx.caps.subgroups && ctx.caps.subgroup_min_size == 8 && ctx.caps.subgroup_max_size == 8;
     let kernel = match opts.kernel {
-        GemmKernel::Auto if k % 4 != 0 => GemmKernel::AnyK,
+        GemmKernel::Auto if !k.is_multiple_of(4) => GemmKernel::AnyK,
         GemmKernel::Auto if eight_wide => GemmKernel::Subgroup,
         GemmKernel::Auto => GemmKernel::Tiled,
         GemmKernel::Subgroup if !eight_wide => {
@@ -113,7 +113,7 @@ pub fn linear(b: &mut Batch, x: &Tensor, w: &Tensor, opts: LinearOptions) -> Res
                 "the subgroup GEMM kernel needs 8-lane subgroups".into(),
             ));
         }
-        GemmKernel::Tiled | GemmKernel::Subgroup if k % 4 != 0 => {
+        GemmKernel::Tiled | GemmKernel::Subgroup if !k.is_multiple_of(4) => {
             return Err(GpuError::Shape(format!(
                 "vector GEMM kernels need k % 4 == 0, got k = {k}"
             )));
@@ -245,7 +245,6 @@ mod tests {
         w_batched: bool,
         seed: u64,
     ) {
-        let ctx = ctx;
         if kernel == GemmKernel::Subgroup
             && !(ctx.caps.subgroups
                 && ctx.caps.subgroup_min_size == 8

@@ -1,5 +1,7 @@
 //! Weights from safetensors files (memory-mapped): f32, f16 and bf16 tensors by exact name, uploaded
 //! as they are stored (halves stay packed two per word on the GPU) or widened to f32 on the CPU.
+// Errors carry the file, tensor name and shapes a user needs; they are rare, so their size is fine.
+#![allow(clippy::result_large_err)]
 #[cfg(not(target_arch = "wasm32"))]
 use std::fs::File;
 use std::path::{Path, PathBuf};

@@ -422,7 +422,11 @@ mod tests {
         // 0.56500006 / 0.002 rounds to exactly 282.5 in f32 (so key 282), 0.1 ulp from the midpoint.
         let mut near: Vec<[f32; 3]> = vec![
             [0.56500006, -0.56500006, 0.001],
-            [0.0009999999, 0.0010000001, 0.003],
+            [
+                f32::from_bits(0.001f32.to_bits() - 1),
+                f32::from_bits(0.001f32.to_bits() + 1),
+                0.003,
+            ],
         ];
         for k in [-300i32, -7, 0, 1, 2, 141, 1000] {
             let h = (k as f32 + 0.5) * 0.002;

@@ -33,6 +33,8 @@ impl RasterCamera {
         c
     }
 
+    // Negated comparisons on purpose: NaN must fail them.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     fn validate(&self) -> Result<()> {
         let finite = self
             .world_to_camera
@@ -472,6 +474,8 @@ pub mod cpu {
         rect: [i64; 4],
     }
 
+    // Negated comparisons on purpose: NaN must fail them, as in the kernel.
+    #[allow(clippy::neg_cmp_op_on_partial_ord, clippy::nonminimal_bool)]
     fn project(g: &Gaussians, i: usize, cam: &RasterCamera) -> Option<Projected> {
         let m = cam.world_to_camera.map(|r| r.map(|v| v as f64));
         let mean = g.means[i].map(|v| v as f64);
@@ -574,8 +578,8 @@ pub mod cpu {
                     if next <= 1e-4 {
                         break;
                     }
-                    for ch in 0..3 {
-                        col[ch] += p.color[ch] * alpha * t;
+                    for (c, pc) in col.iter_mut().zip(p.color) {
+                        *c += pc * alpha * t;
                     }
                     dep += p.depth * alpha * t;
                     t = next;

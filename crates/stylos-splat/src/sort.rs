@@ -31,14 +31,14 @@ pub fn radix_sort(
         (hi, "high keys"),
         (Some(values), "values"),
     ] {
-        if let Some(t) = t {
-            if t.numel() != capacity || !matches!(t.dtype(), DType::U32 | DType::I32) {
-                return Err(GpuError::Shape(format!(
-                    "radix sort {what}: {:?} {:?}, expected {capacity} u32",
-                    t.shape(),
-                    t.dtype()
-                )));
-            }
+        if let Some(t) = t
+            && (t.numel() != capacity || !matches!(t.dtype(), DType::U32 | DType::I32))
+        {
+            return Err(GpuError::Shape(format!(
+                "radix sort {what}: {:?} {:?}, expected {capacity} u32",
+                t.shape(),
+                t.dtype()
+            )));
         }
     }
     let ctx = b.ctx();
