@@ -4,6 +4,7 @@ use std::time::Instant;
 
 use stylos_nn::{
     Batch, DType, GpuContext, Tensor,
+    attention::{AttentionOptions, Heads, attention},
     conv2d::{Conv2dOptions, conv2d},
     linear::{GemmKernel, LinearOptions, linear},
     testing::{random_vec, rng},
@@ -76,6 +77,26 @@ fn conv_row(ctx: &GpuContext, runs: usize) -> Row {
     }
 }
 
+fn attention_row(ctx: &GpuContext, runs: usize, tokens: usize) -> Row {
+    let mut r = rng(9);
+    let (heads, d) = (16usize, 64usize);
+    let n = heads * tokens * d;
+    let mut make =
+        || Tensor::from_f32(ctx, &[1, heads, tokens, d], &random_vec(&mut r, n, 1.0)).unwrap();
+    let (q, k, v) = (make(), make(), make());
+    let opts = AttentionOptions::default();
+    let ms = median_ms(ctx, runs, |b| {
+        attention(b, Heads::new(&q), Heads::new(&k), Heads::new(&v), &opts).unwrap();
+    });
+    let gflop = 4.0 * (heads * tokens * tokens * d) as f64 / 1e9;
+    Row {
+        key: format!("attention_{tokens}"),
+        name: format!("attention 16 heads x {tokens} tokens x 64"),
+        gflop,
+        median_ms: ms,
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args()
         .skip(1)
@@ -103,6 +124,10 @@ fn main() {
                 rows.push(gemm_row(&ctx, runs, dtype, GemmKernel::Tiled, 1024));
             }
         }
+    }
+    if wanted("attention") {
+        rows.push(attention_row(&ctx, runs, 4116));
+        rows.push(attention_row(&ctx, runs, 1029));
     }
     if wanted("conv") {
         rows.push(conv_row(&ctx, runs));
