@@ -907,9 +907,9 @@ mod tests {
 
     /// Full global self-attention with RoPE over 32 views (16 heads × 33,000 tokens × 64, 4.5 TFLOP;
     /// several minutes on lavapipe): the fused qkv projection in four token chunks, keys rotated once
-    /// per chunk, one call per query chunk, token-major output chunks. `cargo test -- --ignored`.
+    /// per chunk, one call per query chunk, token-major output chunks. The longest test (about three
+    /// minutes on lavapipe); it is what proves the memory plan at the model's real size.
     #[test]
-    #[ignore]
     fn full_self_attention_over_33k_tokens() {
         ctx64();
         let (h, d, chunk, n_chunks) = (16, 64, 8250, 4);
