@@ -17,12 +17,23 @@ fn voxel_features(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg
     }
     let s = start[v];
     let e = start[v + 1u];
-    for (var c = 0u; c < p.channels; c++) {
-        var acc = 0.0;
+    // Four channels per sweep over the voxel's points, so each point's index and weight are read
+    // once per four channels.
+    for (var c0 = 0u; c0 < p.channels; c0 += 4u) {
+        let live = min(4u, p.channels - c0);
+        var acc = vec4f(0.0);
         for (var q = s; q < e; q++) {
             let t = sorted_point[q];
-            acc += weights[t] * features[t * p.channels + c];
+            let w = weights[t];
+            let base = t * p.channels + c0;
+            var f = vec4f(0.0);
+            for (var j = 0u; j < live; j++) {
+                f[j] = features[base + j];
+            }
+            acc += w * f;
         }
-        fused[v * p.channels + c] = acc;
+        for (var j = 0u; j < live; j++) {
+            fused[v * p.channels + c0 + j] = acc[j];
+        }
     }
 }

@@ -9,7 +9,7 @@
 use stylos_gpu::{Batch, DType, GpuContext, GpuError, Grid, Tensor};
 use thiserror::Error;
 
-use crate::sort::radix_sort;
+use crate::sort::{radix_sort, radix_sort_planned};
 
 #[derive(Debug, Error)]
 pub enum FusionError {
@@ -90,7 +90,9 @@ pub fn fuse(
     let slots = (2 * cap).next_power_of_two();
     let key_lo = u32s(cap)?;
     let key_hi = u32s(cap)?;
-    let status = u32s(4)?;
+    // Non-finite and out-of-range counts, then per-axis key minimum and maximum.
+    let status = Tensor::from_u32(ctx, &[8], &[0, 0, u32::MAX, u32::MAX, u32::MAX, 0, 0, 0])?;
+    let plan = u32s(4)?;
     let owner = u32s(slots)?;
     let slot_of_point = u32s(cap)?;
     let count = u32s(4)?;
@@ -137,27 +139,33 @@ pub fn fuse(
         ],
         cover(slots, 256),
     )?;
-    let sorted = radix_sort(
+    // Keys relative to the scene's bounds need fewer bits, so the sort runs fewer passes.
+    let voxel_args = b.indirect_args(&count, 0, 256)?;
+    b.dispatch_indirect(
+        &*k("voxel/voxel_repack.wgsl", "voxel_repack")?,
+        &[0; 16],
+        &[&count, &status, &unique_lo, &unique_hi, &plan],
+        &voxel_args,
+        0,
+    )?;
+    let sorted = radix_sort_planned(
         &mut b,
         &unique_lo,
         Some(&unique_hi),
         &unique_slot,
         &count,
         63,
+        &plan,
     )?;
-    let sorted_hi = sorted
-        .hi
-        .as_ref()
-        .ok_or_else(|| GpuError::Shape("64-bit sort lost its high keys".into()))?;
-    let voxel_args = b.indirect_args(&count, 0, 256)?;
     b.dispatch_indirect(
         &*k("voxel/voxel_rank.wgsl", "voxel_rank")?,
         &[0; 16],
         &[
             &count,
-            &sorted.lo,
-            sorted_hi,
             &sorted.values,
+            &owner,
+            &key_lo,
+            &key_hi,
             &voxel_of_slot,
             &keys,
         ],

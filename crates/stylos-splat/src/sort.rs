@@ -19,6 +19,32 @@ pub fn radix_sort(
     count: &Tensor,
     bits: u32,
 ) -> Result<Sorted> {
+    sort(b, lo, hi, values, count, bits, None)
+}
+
+/// As [`radix_sort`], running only the first `plan[0]` passes of 4 bits (at least one), a number an
+/// earlier kernel wrote once it knew how many key bits are in use; the rest are dispatched empty.
+pub fn radix_sort_planned(
+    b: &mut Batch,
+    lo: &Tensor,
+    hi: Option<&Tensor>,
+    values: &Tensor,
+    count: &Tensor,
+    max_bits: u32,
+    plan: &Tensor,
+) -> Result<Sorted> {
+    sort(b, lo, hi, values, count, max_bits, Some(plan))
+}
+
+fn sort(
+    b: &mut Batch,
+    lo: &Tensor,
+    hi: Option<&Tensor>,
+    values: &Tensor,
+    count: &Tensor,
+    bits: u32,
+    plan: Option<&Tensor>,
+) -> Result<Sorted> {
     let capacity = lo.numel();
     let max_bits = if hi.is_some() { 64 } else { 32 };
     if bits == 0 || bits > max_bits {
@@ -56,7 +82,30 @@ pub fn radix_sort(
     };
     // A write target for the unused high keys; it must not alias any read binding.
     let hi_sink = Tensor::zeros(ctx, &[4], DType::U32)?;
+    let max_passes = bits.div_ceil(4);
+    // Per pass: [block grid, scan grid]; then the two parity copies (see radix_plan.wgsl).
+    let planned = match plan {
+        Some(plan) => {
+            let args = Tensor::zeros(ctx, &[8 * max_passes as usize + 8], DType::U32)?;
+            let k = ctx.kernel("splat/radix_plan.wgsl", "radix_plan", &[])?;
+            let p = [
+                max_passes,
+                stylos_gpu::wgpu::Limits::default().max_compute_workgroups_per_dimension,
+                0,
+                0,
+            ];
+            b.dispatch(
+                &k,
+                bytemuck::cast_slice(&p),
+                &[count, plan, &args],
+                Grid::xyz(1, 1, 1),
+            )?;
+            Some(args)
+        }
+        None => None,
+    };
     let args = b.indirect_args(count, 0, 1024)?;
+    let mut scratch: Vec<(Tensor, Option<Tensor>, Tensor)> = Vec::new();
     let k_hist = ctx.kernel("splat/radix_histogram.wgsl", "radix_histogram", &[])?;
     let k_scan = ctx.kernel("splat/radix_scan.wgsl", "radix_scan", &[])?;
     let k_scatter = ctx.kernel("splat/radix_scatter.wgsl", "radix_scatter", &[])?;
@@ -66,18 +115,35 @@ pub fn radix_sort(
         let params = bytemuck::cast_slice(&params);
         let hi_in = hi_a.as_ref().unwrap_or(&placeholder);
         let hi_out = hi_b.as_ref().unwrap_or(&hi_sink);
-        b.dispatch_indirect(&k_hist, params, &[count, &lo_a, hi_in, &hist], &args, 0)?;
-        b.dispatch(&k_scan, params, &[count, &hist], Grid::xyz(1, 1, 1))?;
+        let pass = (shift / 4) as u64;
+        let (grid_args, grid_at, scan_at) = match &planned {
+            Some(a) => (a, pass * 32, pass * 32 + 16),
+            None => (&args, 0, 0),
+        };
+        b.dispatch_indirect(
+            &k_hist,
+            params,
+            &[count, &lo_a, hi_in, &hist],
+            grid_args,
+            grid_at,
+        )?;
+        match &planned {
+            Some(a) => b.dispatch_indirect(&k_scan, params, &[count, &hist], a, scan_at)?,
+            None => b.dispatch(&k_scan, params, &[count, &hist], Grid::xyz(1, 1, 1))?,
+        }
         b.dispatch_indirect(
             &k_scatter,
             params,
             &[count, &hist, &lo_a, hi_in, &val_a, &lo_b, hi_out, &val_b],
-            &args,
-            0,
+            grid_args,
+            grid_at,
         )?;
         std::mem::swap(&mut lo_a, &mut lo_b);
         std::mem::swap(&mut val_a, &mut val_b);
         std::mem::swap(&mut hi_a, &mut hi_b);
+        if shift <= 4 {
+            scratch.push((lo_a.clone(), hi_a.clone(), val_a.clone()));
+        }
         if shift == 0 && bits > 4 {
             // lo_b now names the inputs: replace them by a second scratch set.
             let hi2 = match hi {
@@ -87,6 +153,21 @@ pub fn radix_sort(
             lo_b = spare(lo)?;
             hi_b = hi2;
             val_b = spare(values)?;
+        }
+    }
+    if let Some(a) = &planned
+        && let [s1, s2] = scratch.as_slice()
+    {
+        // After k passes the data is in scratch set 1 (k odd) or 2 (k even); radix_plan enables at
+        // most one of these copies, the one that moves it to where all passes would have left it.
+        let k = ctx.kernel("splat/radix_copy.wgsl", "radix_copy", &[])?;
+        let p = [wide, 0, 0, 0];
+        let at = 32 * max_passes as u64;
+        for (src, dst, offset) in [(s1, s2, at), (s2, s1, at + 16)] {
+            let hi_in = src.1.as_ref().unwrap_or(&placeholder);
+            let hi_out = dst.1.as_ref().unwrap_or(&hi_sink);
+            let tensors = [count, &src.0, hi_in, &src.2, &dst.0, hi_out, &dst.2];
+            b.dispatch_indirect(&k, bytemuck::cast_slice(&p), &tensors, a, offset)?;
         }
     }
     Ok(Sorted {
@@ -171,6 +252,63 @@ mod tests {
         for i in 0..n {
             let k = got_lo[i] as u64 | got_hi.as_ref().map_or(0, |h| (h[i] as u64) << 32);
             assert_eq!(k, want_keys[i], "{what}: key {i}");
+        }
+    }
+
+    /// Keys that use few bits, sorted with the pass count decided on the GPU (even and odd counts
+    /// of executed passes, against even and odd maxima).
+    #[test]
+    fn planned_sorts_skip_unused_passes() {
+        let ctx = GpuContext::new(&GpuOptions::default()).unwrap();
+        let mut r = StdRng::seed_from_u64(5);
+        for (n, key_bits, passes, max_bits, wide) in [
+            (3000usize, 9u32, 3u32, 63u32, true),
+            (3000, 16, 4, 63, true),
+            (2000, 12, 3, 32, false),
+            (2000, 12, 3, 24, false),
+            (500, 30, 8, 60, true),
+        ] {
+            let keys: Vec<u64> = (0..n)
+                .map(|_| r.random::<u64>() & ((1 << key_bits) - 1))
+                .collect();
+            let lo: Vec<u32> = keys.iter().map(|&k| k as u32).collect();
+            let hi: Vec<u32> = keys.iter().map(|&k| (k >> 32) as u32).collect();
+            let values: Vec<u32> = (0..n as u32).collect();
+            let t = |v: &[u32]| Tensor::from_u32(&ctx, &[v.len()], v).unwrap();
+            let (tl, th, tv) = (t(&lo), t(&hi), t(&values));
+            let count = t(&[n as u32]);
+            let plan = t(&[passes]);
+            let mut batch = Batch::new(&ctx);
+            let sorted = radix_sort_planned(
+                &mut batch,
+                &tl,
+                wide.then_some(&th),
+                &tv,
+                &count,
+                max_bits,
+                &plan,
+            )
+            .unwrap();
+            batch.submit().unwrap();
+            let (want_keys, want_vals) = cpu::radix_sort(&keys, &values);
+            let what = format!(
+                "{key_bits}-bit keys in {passes} of {} passes",
+                max_bits.div_ceil(4)
+            );
+            assert_eq!(
+                sorted.values.to_u32_vec(&ctx).unwrap(),
+                want_vals,
+                "{what}: values"
+            );
+            let got: Vec<u64> = sorted
+                .lo
+                .to_u32_vec(&ctx)
+                .unwrap()
+                .iter()
+                .map(|&v| v as u64)
+                .collect();
+            let want_lo: Vec<u64> = want_keys.iter().map(|&k| k & 0xffff_ffff).collect();
+            assert_eq!(got, want_lo, "{what}: keys");
         }
     }
 
