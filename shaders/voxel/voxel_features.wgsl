@@ -5,7 +5,8 @@ struct Params { channels: u32, _p0: u32, _p1: u32, _p2: u32 }
 @group(0) @binding(1) var<storage, read> count: array<u32>;
 @group(0) @binding(2) var<storage, read> start: array<u32>;
 @group(0) @binding(3) var<storage, read> sorted_point: array<u32>;
-@group(0) @binding(4) var<storage, read> weights: array<f32>;
+// Weights in sorted-point order (read contiguously).
+@group(0) @binding(4) var<storage, read> sorted_weights: array<f32>;
 @group(0) @binding(5) var<storage, read> features: array<f32>;
 @group(0) @binding(6) var<storage, read_write> fused: array<f32>;
 
@@ -24,7 +25,7 @@ fn voxel_features(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg
         var acc = vec4f(0.0);
         for (var q = s; q < e; q++) {
             let t = sorted_point[q];
-            let w = weights[t];
+            let w = sorted_weights[q];
             let base = t * p.channels + c0;
             var f = vec4f(0.0);
             for (var j = 0u; j < live; j++) {

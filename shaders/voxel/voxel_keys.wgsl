@@ -6,12 +6,8 @@ struct Params { n: u32, voxel_size: f32, _p0: u32, _p1: u32 }
 @group(0) @binding(1) var<storage, read> positions: array<f32>;
 @group(0) @binding(2) var<storage, read_write> key_lo: array<u32>;
 @group(0) @binding(3) var<storage, read_write> key_hi: array<u32>;
-// status[0]: points with a non-finite coordinate; status[1]: keys outside ±2^20;
-// status[2..5]: per-axis minimum, status[5..8]: maximum of the offset keys (for compact repacking).
+// status[0]: points with a non-finite coordinate; status[1]: keys outside ±2^20.
 @group(0) @binding(4) var<storage, read_write> status: array<atomic<u32>>;
-
-var<workgroup> wg_min: array<atomic<u32>, 3>;
-var<workgroup> wg_max: array<atomic<u32>, 3>;
 
 const OFFSET: f32 = 1048576.0; // 2^20
 
@@ -114,20 +110,9 @@ fn key_axis(pos: f32, size: f32) -> f32 {
 
 @compute @workgroup_size(256)
 fn voxel_keys(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u, @builtin(local_invocation_index) li: u32) {
-    if (li < 3u) {
-        atomicStore(&wg_min[li], 0xffffffffu);
-        atomicStore(&wg_max[li], 0u);
-    }
-    workgroupBarrier();
     let i = (wg.x + wg.y * nwg.x) * 256u + li;
     if (i < p.n) {
         key_point(i);
-    }
-    // One global atomic per axis and workgroup.
-    workgroupBarrier();
-    if (li < 3u) {
-        atomicMin(&status[2u + li], atomicLoad(&wg_min[li]));
-        atomicMax(&status[5u + li], atomicLoad(&wg_max[li]));
     }
 }
 
@@ -145,10 +130,6 @@ fn key_point(i: u32) {
         }
     }
     let u = vec3u(k);
-    for (var a = 0u; a < 3u; a++) {
-        atomicMin(&wg_min[a], u[a]);
-        atomicMax(&wg_max[a], u[a]);
-    }
     // bits 42..62: x, 21..41: y, 0..20: z.
     key_lo[i] = u.z | (u.y << 21u);
     key_hi[i] = (u.y >> 11u) | (u.x << 10u);

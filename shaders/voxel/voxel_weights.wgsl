@@ -7,7 +7,9 @@ struct Params { _p0: u32, _p1: u32, _p2: u32, _p3: u32 }
 @group(0) @binding(3) var<storage, read> sorted_point: array<u32>;
 @group(0) @binding(4) var<storage, read> confidence: array<f32>;
 @group(0) @binding(5) var<storage, read> positions: array<f32>;
-@group(0) @binding(6) var<storage, read_write> weights: array<f32>;
+// The weights in sorted-point order, so feature sums read them contiguously (voxel_unsort.wgsl
+// puts them back in point order).
+@group(0) @binding(6) var<storage, read_write> sorted_weights: array<f32>;
 @group(0) @binding(7) var<storage, read_write> means: array<f32>;
 @group(0) @binding(8) var<storage, read_write> counts: array<u32>;
 
@@ -24,16 +26,19 @@ fn voxel_weights(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg:
     for (var q = s + 1u; q < e; q++) {
         m = max(m, confidence[sorted_point[q]]);
     }
+    // exp(c − max) is kept in the (contiguous) output, then divided in place: one exp per point.
     var sum = 0.0;
     for (var q = s; q < e; q++) {
-        sum += exp(confidence[sorted_point[q]] - m);
+        let x = exp(confidence[sorted_point[q]] - m);
+        sorted_weights[q] = x;
+        sum += x;
     }
     let denom = sum + 1e-6;
     var mean = vec3f(0.0);
     for (var q = s; q < e; q++) {
         let t = sorted_point[q];
-        let w = exp(confidence[t] - m) / denom;
-        weights[t] = w;
+        let w = sorted_weights[q] / denom;
+        sorted_weights[q] = w;
         mean += w * vec3f(positions[3u * t], positions[3u * t + 1u], positions[3u * t + 2u]);
     }
     means[3u * v] = mean.x;

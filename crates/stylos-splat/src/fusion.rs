@@ -103,6 +103,7 @@ pub fn fuse(
     let point_index = u32s(cap)?;
     let start = u32s(cap + 1)?;
     let weights = Tensor::zeros(ctx, &[cap], DType::F32)?;
+    let sorted_weights = Tensor::zeros(ctx, &[cap], DType::F32)?;
     let means = Tensor::zeros(ctx, &[cap, 3], DType::F32)?;
     let counts = u32s(cap)?;
     let n_count = Tensor::from_u32(ctx, &[1], &[n as u32])?;
@@ -141,6 +142,14 @@ pub fn fuse(
     )?;
     // Keys relative to the scene's bounds need fewer bits, so the sort runs fewer passes.
     let voxel_args = b.indirect_args(&count, 0, 256)?;
+    let bounds_args = b.indirect_args(&count, 0, 64 * 64)?;
+    b.dispatch_indirect(
+        &*k("voxel/voxel_bounds.wgsl", "voxel_bounds")?,
+        &[0; 16],
+        &[&count, &unique_lo, &unique_hi, &status],
+        &bounds_args,
+        0,
+    )?;
     b.dispatch_indirect(
         &*k("voxel/voxel_repack.wgsl", "voxel_repack")?,
         &[0; 16],
@@ -198,12 +207,18 @@ pub fn fuse(
             &by_voxel.values,
             confidence,
             positions,
-            &weights,
+            &sorted_weights,
             &means,
             &counts,
         ],
         &voxel_args64,
         0,
+    )?;
+    b.dispatch(
+        &*k("voxel/voxel_unsort.wgsl", "voxel_unsort")?,
+        bytemuck::cast_slice(&params([nn, 0, 0, 0])),
+        &[&by_voxel.values, &sorted_weights, &weights],
+        cover(n, 256),
     )?;
     let mut fused = Vec::new();
     for f in features {
@@ -213,7 +228,7 @@ pub fn fuse(
         b.dispatch_indirect(
             &*k("voxel/voxel_features.wgsl", "voxel_features")?,
             bytemuck::cast_slice(&p),
-            &[&count, &start, &by_voxel.values, &weights, f, &out],
+            &[&count, &start, &by_voxel.values, &sorted_weights, f, &out],
             &voxel_args64,
             0,
         )?;
