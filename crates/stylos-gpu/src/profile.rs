@@ -7,6 +7,8 @@ pub struct KernelTiming {
 
 /// Collected timings while profiling is on.
 pub(crate) struct Profiler {
+    // Read when timings are collected, which happens natively only.
+    #[cfg_attr(target_arch = "wasm32", allow(dead_code))]
     pub(crate) period_ns: f64,
     pub(crate) timings: Vec<KernelTiming>,
 }

@@ -52,7 +52,20 @@ fn params(words: [u32; 4]) -> [u32; 4] {
 
 /// Fuses `positions [N, 3]` with confidence logits `confidence [N]` and raw features given as groups
 /// `[N, F_g]` (split channels into groups so that each stays under the binding limit).
+/// Blocking [`fuse_async`].
+#[cfg(not(target_arch = "wasm32"))]
 pub fn fuse(
+    ctx: &GpuContext,
+    positions: &Tensor,
+    confidence: &Tensor,
+    features: &[&Tensor],
+    voxel_size: f32,
+) -> Result<Fused, FusionError> {
+    pollster::block_on(fuse_async(ctx, positions, confidence, features, voxel_size))
+}
+
+/// As [`fuse`], awaiting the one small readback (voxel count and input status) instead of blocking.
+pub async fn fuse_async(
     ctx: &GpuContext,
     positions: &Tensor,
     confidence: &Tensor,
@@ -236,7 +249,7 @@ pub fn fuse(
     }
     b.submit()?;
     // The one readback: how many voxels there are, and whether any point was unusable.
-    let small = ctx.read_words(&[&count, &status])?;
+    let small = ctx.read_words_async(&[&count, &status]).await?;
     let (voxels, non_finite, out_of_range) = (small[0][0] as usize, small[1][0], small[1][1]);
     if non_finite > 0 {
         return Err(FusionError::NonFinite { count: non_finite });

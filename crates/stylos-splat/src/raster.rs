@@ -3,7 +3,7 @@
 //! project → exclusive scan of tile counts → (tile, depth) keys → stable radix sort → tile ranges →
 //! per-tile compositing. Every count stays on the GPU; the intersection buffers have a capacity that
 //! grows when a frame reports more intersections than fit (checked when the frame is read back).
-use stylos_gpu::{Batch, DType, GpuContext, GpuError, Grid, Result, Tensor};
+use stylos_gpu::{Batch, DType, GpuError, Grid, Result, Tensor};
 
 use crate::sort::radix_sort;
 
@@ -137,7 +137,9 @@ pub struct Frame {
     pub rgba: Tensor,
     pub depth: Tensor,
     pub sizes: Tensor,
-    capacity: usize,
+    /// Intersections the buffers held; when `sizes[1]` exceeds it the frame is incomplete and the
+    /// rasterizer grows on the next [`Rasterizer::render`].
+    pub capacity: usize,
 }
 
 /// A frame read back to the CPU.
@@ -323,7 +325,7 @@ impl Rasterizer {
     #[cfg(not(target_arch = "wasm32"))]
     pub fn render(
         &mut self,
-        ctx: &GpuContext,
+        ctx: &stylos_gpu::GpuContext,
         splats: &Splats,
         camera: &RasterCamera,
         background: [f32; 3],
