@@ -93,33 +93,9 @@ fn check(
     // Covariances from the CPU reference's own construction, to test that input path.
     let covs: Vec<[f32; 6]> = (0..n)
         .map(|i| {
-            let q = s.rotations[i];
-            let len = q.iter().map(|v| v * v).sum::<f32>().sqrt();
-            let [w, x, y, z] = q.map(|v| v / len);
-            let r = [
-                [
-                    1.0 - 2.0 * (y * y + z * z),
-                    2.0 * (x * y - w * z),
-                    2.0 * (x * z + w * y),
-                ],
-                [
-                    2.0 * (x * y + w * z),
-                    1.0 - 2.0 * (x * x + z * z),
-                    2.0 * (y * z - w * x),
-                ],
-                [
-                    2.0 * (x * z - w * y),
-                    2.0 * (y * z + w * x),
-                    1.0 - 2.0 * (x * x + y * y),
-                ],
-            ];
-            let sc = s.scales[i];
-            let c = |a: usize, b: usize| {
-                (0..3)
-                    .map(|k| r[a][k] * sc[k] * sc[k] * r[b][k])
-                    .sum::<f32>()
-            };
-            [c(0, 0), c(0, 1), c(0, 2), c(1, 1), c(1, 2), c(2, 2)]
+            let c = cpu::covariance_from_scale_rotation(s.scales[i], s.rotations[i])
+                .map(|r| r.map(|v| v as f32));
+            [c[0][0], c[0][1], c[0][2], c[1][1], c[1][2], c[2][2]]
         })
         .collect();
     let flat = |v: &[[f32; 3]]| v.iter().flatten().copied().collect::<Vec<f32>>();

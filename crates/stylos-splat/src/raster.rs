@@ -406,11 +406,18 @@ pub mod cpu {
             let c = c[i].map(|v| v as f64);
             return [[c[0], c[1], c[2]], [c[1], c[3], c[4]], [c[2], c[4], c[5]]];
         }
-        let q = g.rotations[i].map(|v| v as f64);
-        let [w, x, y, z] = match g.order {
+        let q = g.rotations[i];
+        let wxyz = match g.order {
             QuatOrder::Wxyz => q,
             QuatOrder::Xyzw => [q[3], q[0], q[1], q[2]],
         };
+        covariance_from_scale_rotation(g.scales[i], wxyz)
+    }
+
+    /// `R·S·Sᵀ·Rᵀ` from linear scales and a w, x, y, z quaternion (normalised here; a zero one is
+    /// the identity), in f64.
+    pub fn covariance_from_scale_rotation(scale: [f32; 3], wxyz: [f32; 4]) -> [[f64; 3]; 3] {
+        let [w, x, y, z] = wxyz.map(|v| v as f64);
         let len = (w * w + x * x + y * y + z * z).sqrt();
         let [w, x, y, z] = if len > 0.0 {
             [w / len, x / len, y / len, z / len]
@@ -434,7 +441,7 @@ pub mod cpu {
                 1.0 - 2.0 * (x * x + y * y),
             ],
         ];
-        let s = g.scales[i].map(|v| v as f64);
+        let s = scale.map(|v| v as f64);
         let m: M3 = std::array::from_fn(|a| std::array::from_fn(|b| r[a][b] * s[b]));
         mul(&m, &transpose(&m))
     }
