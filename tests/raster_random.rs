@@ -253,3 +253,53 @@ fn bad_inputs_are_errors() {
     cam.width = 0;
     assert!(Rasterizer::new().render(&ctx, &ok, &cam, [0.0; 3]).is_err());
 }
+
+#[test]
+fn non_finite_gaussians_are_culled() {
+    let ctx = GpuContext::new(&GpuOptions::default()).unwrap();
+    let mut r = StdRng::seed_from_u64(8);
+    let mut s = random_scene(&mut r, 60, 1);
+    let cam = camera(32, 24);
+    let render = |s: &Scene| {
+        let n = s.opacities.len();
+        let flat = |v: &[[f32; 3]]| v.iter().flatten().copied().collect::<Vec<f32>>();
+        let up = |shape: &[usize], v: &[f32]| Tensor::from_f32(&ctx, shape, v).unwrap();
+        let (tm, ts) = (up(&[n, 3], &flat(&s.means)), up(&[n, 3], &flat(&s.scales)));
+        let tq = up(
+            &[n, 4],
+            &s.rotations.iter().flatten().copied().collect::<Vec<_>>(),
+        );
+        let (to, tsh) = (up(&[n], &s.opacities), up(&[n, 4, 3], &s.sh));
+        let shape = Shape::ScaleRotation {
+            scales: &ts,
+            rotations: &tq,
+            order: QuatOrder::Wxyz,
+        };
+        let splats = Splats {
+            means: &tm,
+            shape,
+            opacities: &to,
+            sh: &tsh,
+            sh_degree: 1,
+        };
+        Rasterizer::new()
+            .render(&ctx, &splats, &cam, [0.0; 3])
+            .unwrap()
+            .rgba
+    };
+    let clean = render(&s);
+    // A NaN position and an infinite opacity must not change the picture or poison other pixels.
+    s.means.push([f32::NAN, 0.0, 2.0]);
+    s.scales.push([0.1; 3]);
+    s.rotations.push([1.0, 0.0, 0.0, 0.0]);
+    s.opacities.push(0.5);
+    s.sh.extend([0.1; 12]);
+    s.means.push([0.0, 0.0, 2.0]);
+    s.scales.push([0.1; 3]);
+    s.rotations.push([1.0, 0.0, 0.0, 0.0]);
+    s.opacities.push(f32::INFINITY);
+    s.sh.extend([0.1; 12]);
+    let dirty = render(&s);
+    assert!(dirty.iter().all(|v| v.is_finite()));
+    assert_eq!(clean, dirty);
+}

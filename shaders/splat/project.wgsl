@@ -117,8 +117,11 @@ fn project(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u
     let m = vec3f(means[3u * g], means[3u * g + 1u], means[3u * g + 2u]);
     let p = vec3f(dot(cam.r0.xyz, m) + cam.r0.w, dot(cam.r1.xyz, m) + cam.r1.w, dot(cam.r2.xyz, m) + cam.r2.w);
     let opacity = opacities[g];
-    // Only the mean's depth is tested; NaN fails every comparison and is culled too.
-    if (!(p.z > cam.near && p.z < cam.far) || !(opacity >= 1.0 / 255.0)) {
+    // Only the mean's depth is tested. Non-finite inputs are culled by their exponent bits, since
+    // compilers may assume comparisons never see NaN.
+    let bits = bitcast<vec4u>(vec4f(p, opacity)) & vec4u(0x7f800000u);
+    let finite = all(bits != vec4u(0x7f800000u));
+    if (!finite || !(p.z > cam.near && p.z < cam.far) || !(opacity >= 1.0 / 255.0)) {
         culled(g);
         return;
     }

@@ -12,8 +12,8 @@ struct Params { n: u32, voxel_size: f32, _p0: u32, _p1: u32 }
 const OFFSET: f32 = 1048576.0; // 2^20
 
 fn is_finite(v: f32) -> bool {
-    // NaN fails every comparison; infinities exceed the largest finite f32.
-    return abs(v) <= 3.4028235e38;
+    // By the exponent bits: compilers may assume comparisons never see NaN (GL does).
+    return (bitcast<u32>(v) & 0x7f800000u) != 0x7f800000u;
 }
 
 // round(fl(pos / size)) with round half to even, exactly as IEEE division followed by torch.round.
