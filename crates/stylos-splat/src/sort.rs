@@ -72,28 +72,39 @@ fn sort(
     let hist = Tensor::zeros(ctx, &[16 * blocks], DType::U32)?;
     let placeholder = ctx.placeholder();
     let spare = |t: &Tensor| Tensor::zeros(ctx, t.shape(), DType::U32);
-    // The first pass reads the inputs, later passes alternate between two scratch sets, so the
-    // caller's tensors are never overwritten.
-    let (mut lo_a, mut hi_a, mut val_a) = (lo.clone(), hi.cloned(), values.clone());
-    let (mut lo_b, mut val_b) = (spare(lo)?, spare(values)?);
-    let mut hi_b = match hi {
-        Some(h) => Some(spare(h)?),
-        None => None,
+    let scratch_set = || -> Result<Set> {
+        Ok(Set {
+            lo: spare(lo)?,
+            hi: hi.map(spare).transpose()?,
+            values: spare(values)?,
+        })
     };
+    // Pass 0 reads the inputs into set 1; later passes alternate 1 → 2 → 1 ..., so the caller's
+    // tensors are never overwritten.
+    let input = Set {
+        lo: lo.clone(),
+        hi: hi.cloned(),
+        values: values.clone(),
+    };
+    let max_passes = bits.div_ceil(4);
+    let sets = [
+        scratch_set()?,
+        if max_passes > 1 {
+            scratch_set()?
+        } else {
+            input.clone()
+        },
+    ];
     // A write target for the unused high keys; it must not alias any read binding.
     let hi_sink = Tensor::zeros(ctx, &[4], DType::U32)?;
-    let max_passes = bits.div_ceil(4);
     // Per pass: [block grid, scan grid]; then the two parity copies (see radix_plan.wgsl).
     let planned = match plan {
         Some(plan) => {
             let args = Tensor::zeros(ctx, &[8 * max_passes as usize + 8], DType::U32)?;
             let k = ctx.kernel("splat/radix_plan.wgsl", "radix_plan", &[])?;
-            let p = [
-                max_passes,
-                stylos_gpu::wgpu::Limits::default().max_compute_workgroups_per_dimension,
-                0,
-                0,
-            ];
+            let max_per_dim =
+                stylos_gpu::wgpu::Limits::default().max_compute_workgroups_per_dimension;
+            let p = [max_passes, max_per_dim, 0, 0];
             b.dispatch(
                 &k,
                 bytemuck::cast_slice(&p),
@@ -105,25 +116,29 @@ fn sort(
         None => None,
     };
     let args = b.indirect_args(count, 0, 1024)?;
-    let mut scratch: Vec<(Tensor, Option<Tensor>, Tensor)> = Vec::new();
     let k_hist = ctx.kernel("splat/radix_histogram.wgsl", "radix_histogram", &[])?;
     let k_scan = ctx.kernel("splat/radix_scan.wgsl", "radix_scan", &[])?;
     let k_scatter = ctx.kernel("splat/radix_scatter.wgsl", "radix_scatter", &[])?;
     let wide = hi.is_some() as u32;
-    for shift in (0..bits).step_by(4) {
-        let params = [shift, wide, 0, 0];
+    for pass in 0..max_passes {
+        let src = if pass == 0 {
+            &input
+        } else {
+            &sets[(pass as usize + 1) % 2]
+        };
+        let dst = &sets[pass as usize % 2];
+        let params = [4 * pass, wide, 0, 0];
         let params = bytemuck::cast_slice(&params);
-        let hi_in = hi_a.as_ref().unwrap_or(&placeholder);
-        let hi_out = hi_b.as_ref().unwrap_or(&hi_sink);
-        let pass = (shift / 4) as u64;
+        let hi_in = src.hi.as_ref().unwrap_or(&placeholder);
+        let hi_out = dst.hi.as_ref().unwrap_or(&hi_sink);
         let (grid_args, grid_at, scan_at) = match &planned {
-            Some(a) => (a, pass * 32, pass * 32 + 16),
+            Some(a) => (a, pass as u64 * 32, pass as u64 * 32 + 16),
             None => (&args, 0, 0),
         };
         b.dispatch_indirect(
             &k_hist,
             params,
-            &[count, &lo_a, hi_in, &hist],
+            &[count, &src.lo, hi_in, &hist],
             grid_args,
             grid_at,
         )?;
@@ -131,50 +146,57 @@ fn sort(
             Some(a) => b.dispatch_indirect(&k_scan, params, &[count, &hist], a, scan_at)?,
             None => b.dispatch(&k_scan, params, &[count, &hist], Grid::xyz(1, 1, 1))?,
         }
-        b.dispatch_indirect(
-            &k_scatter,
-            params,
-            &[count, &hist, &lo_a, hi_in, &val_a, &lo_b, hi_out, &val_b],
-            grid_args,
-            grid_at,
-        )?;
-        std::mem::swap(&mut lo_a, &mut lo_b);
-        std::mem::swap(&mut val_a, &mut val_b);
-        std::mem::swap(&mut hi_a, &mut hi_b);
-        if shift <= 4 {
-            scratch.push((lo_a.clone(), hi_a.clone(), val_a.clone()));
-        }
-        if shift == 0 && bits > 4 {
-            // lo_b now names the inputs: replace them by a second scratch set.
-            let hi2 = match hi {
-                Some(h) => Some(spare(h)?),
-                None => None,
-            };
-            lo_b = spare(lo)?;
-            hi_b = hi2;
-            val_b = spare(values)?;
-        }
+        let tensors = [
+            count,
+            &hist,
+            &src.lo,
+            hi_in,
+            &src.values,
+            &dst.lo,
+            hi_out,
+            &dst.values,
+        ];
+        b.dispatch_indirect(&k_scatter, params, &tensors, grid_args, grid_at)?;
     }
     if let Some(a) = &planned
-        && let [s1, s2] = scratch.as_slice()
+        && max_passes > 1
     {
-        // After k passes the data is in scratch set 1 (k odd) or 2 (k even); radix_plan enables at
-        // most one of these copies, the one that moves it to where all passes would have left it.
+        // After k passes the data is in set 1 (k odd) or 2 (k even); radix_plan enables at most one
+        // of these copies, the one that moves it to where all passes would have left it.
         let k = ctx.kernel("splat/radix_copy.wgsl", "radix_copy", &[])?;
         let p = [wide, 0, 0, 0];
         let at = 32 * max_passes as u64;
+        let [s1, s2] = &sets;
         for (src, dst, offset) in [(s1, s2, at), (s2, s1, at + 16)] {
-            let hi_in = src.1.as_ref().unwrap_or(&placeholder);
-            let hi_out = dst.1.as_ref().unwrap_or(&hi_sink);
-            let tensors = [count, &src.0, hi_in, &src.2, &dst.0, hi_out, &dst.2];
+            let hi_in = src.hi.as_ref().unwrap_or(&placeholder);
+            let hi_out = dst.hi.as_ref().unwrap_or(&hi_sink);
+            let tensors = [
+                count,
+                &src.lo,
+                hi_in,
+                &src.values,
+                &dst.lo,
+                hi_out,
+                &dst.values,
+            ];
             b.dispatch_indirect(&k, bytemuck::cast_slice(&p), &tensors, a, offset)?;
         }
     }
+    let [s1, s2] = sets;
+    let out = if max_passes % 2 == 1 { s1 } else { s2 };
     Ok(Sorted {
-        lo: lo_a,
-        hi: hi_a,
-        values: val_a,
+        lo: out.lo,
+        hi: out.hi,
+        values: out.values,
     })
+}
+
+/// Keys, optional high keys and values of one stage of the sort.
+#[derive(Clone)]
+struct Set {
+    lo: Tensor,
+    hi: Option<Tensor>,
+    values: Tensor,
 }
 
 /// CPU reference: a stable sort of (key, value) pairs by key.
