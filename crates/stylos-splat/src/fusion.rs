@@ -46,10 +46,6 @@ fn cover(n: usize, size: u32) -> Grid {
     Grid::cover(n as u64, size)
 }
 
-fn params(words: [u32; 4]) -> [u32; 4] {
-    words
-}
-
 /// Fuses `positions [N, 3]` with confidence logits `confidence [N]` and raw features given as groups
 /// `[N, F_g]` (split channels into groups so that each stays under the binding limit).
 /// Blocking [`fuse_async`].
@@ -124,21 +120,21 @@ pub async fn fuse_async(
     let k = |file: &str, entry: &str| ctx.kernel(file, entry, &[]);
     let mut b = Batch::new(ctx);
     let nn = n as u32;
-    let p = params([nn, voxel_size.to_bits(), 0, 0]);
+    let p = [nn, voxel_size.to_bits(), 0, 0];
     b.dispatch(
         &*k("voxel/voxel_keys.wgsl", "voxel_keys")?,
         bytemuck::cast_slice(&p),
         &[positions, &key_lo, &key_hi, &status],
         cover(n, 256),
     )?;
-    let p = params([nn, slots as u32 - 1, 0, 0]);
+    let p = [nn, slots as u32 - 1, 0, 0];
     b.dispatch(
         &*k("voxel/voxel_insert.wgsl", "voxel_insert")?,
         bytemuck::cast_slice(&p),
         &[&key_lo, &key_hi, &owner, &slot_of_point],
         cover(n, 256),
     )?;
-    let p = params([slots as u32, 0, 0, 0]);
+    let p = [slots as u32, 0, 0, 0];
     b.dispatch(
         &*k("voxel/voxel_compact.wgsl", "voxel_compact")?,
         bytemuck::cast_slice(&p),
@@ -194,7 +190,7 @@ pub async fn fuse_async(
         &voxel_args,
         0,
     )?;
-    let p = params([nn, 0, 0, 0]);
+    let p = [nn, 0, 0, 0];
     b.dispatch(
         &*k("voxel/voxel_inverse.wgsl", "voxel_inverse")?,
         bytemuck::cast_slice(&p),
@@ -229,7 +225,7 @@ pub async fn fuse_async(
     )?;
     b.dispatch(
         &*k("voxel/voxel_unsort.wgsl", "voxel_unsort")?,
-        bytemuck::cast_slice(&params([nn, 0, 0, 0])),
+        bytemuck::cast_slice(&[nn, 0, 0, 0]),
         &[&by_voxel.values, &sorted_weights, &weights],
         cover(n, 256),
     )?;
@@ -237,7 +233,7 @@ pub async fn fuse_async(
     for f in features {
         let channels = f.numel() / n.max(1);
         let out = Tensor::zeros(ctx, &[cap, channels.max(1)], DType::F32)?;
-        let p = params([channels as u32, 0, 0, 0]);
+        let p = [channels as u32, 0, 0, 0];
         b.dispatch_indirect(
             &*k("voxel/voxel_features.wgsl", "voxel_features")?,
             bytemuck::cast_slice(&p),

@@ -334,19 +334,18 @@ impl Rasterizer {
             let mut b = Batch::new(ctx);
             let frame = self.record(&mut b, splats, camera, background)?;
             b.submit()?;
-            let out = ctx.read_all(&[&frame.rgba, &frame.depth])?;
-            let needed = frame.sizes.to_u32_vec(ctx)?[1] as usize;
+            // One readback for the image, its depth and the intersection count.
+            let words = ctx.read_words(&[&frame.rgba, &frame.depth, &frame.sizes])?;
+            let needed = words[2][1] as usize;
             if needed <= frame.capacity {
-                let mut out = out.into_iter();
-                let (rgba, depth) = (
-                    out.next().unwrap_or_default(),
-                    out.next().unwrap_or_default(),
-                );
+                let floats = |w: &[u32], t: &Tensor| {
+                    bytemuck::cast_slice::<u32, f32>(&w[..t.numel()]).to_vec()
+                };
                 return Ok(Image {
                     width: camera.width,
                     height: camera.height,
-                    rgba,
-                    depth,
+                    rgba: floats(&words[0], &frame.rgba),
+                    depth: floats(&words[1], &frame.depth),
                 });
             }
             let max_entries = (ctx.max_binding_bytes() / 4) as usize;
