@@ -103,11 +103,13 @@ fn gsplat_cases_match() {
                 .unwrap()
         };
         let image = render(RasterKernel::Shared);
-        assert_eq!(
-            image.rgba,
-            render(RasterKernel::Direct).rgba,
-            "{name}: shared and direct kernels differ"
-        );
+        for kernel in [RasterKernel::Direct, RasterKernel::Subgroup] {
+            assert_eq!(
+                image.rgba,
+                render(kernel).rgba,
+                "{name}: shared and {kernel:?} kernels differ"
+            );
+        }
         let m3: Vec<[f32; 3]> = means.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
         let s3: Vec<[f32; 3]> = scales.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
         let q4: Vec<[f32; 4]> = quats.chunks(4).map(|c| [c[0], c[1], c[2], c[3]]).collect();

@@ -126,19 +126,29 @@ fn check(
         sh: &tsh,
         sh_degree: s.degree,
     };
-    let images: Vec<_> = [RasterKernel::Shared, RasterKernel::Direct]
-        .into_iter()
-        .map(|kernel| {
-            Rasterizer::with_kernel(kernel)
-                .render(ctx, &splats, cam, bg)
-                .unwrap()
-        })
-        .collect();
-    // The two compositing kernels run the same arithmetic in the same order.
-    assert_eq!(
-        images[0].rgba, images[1].rgba,
-        "{what}: shared and direct kernels differ"
-    );
+    let images: Vec<_> = [
+        RasterKernel::Shared,
+        RasterKernel::Direct,
+        RasterKernel::Subgroup,
+    ]
+    .into_iter()
+    .map(|kernel| {
+        Rasterizer::with_kernel(kernel)
+            .render(ctx, &splats, cam, bg)
+            .unwrap()
+    })
+    .collect();
+    // The compositing kernels run the same arithmetic in the same order.
+    for (image, name) in images[1..].iter().zip(["direct", "subgroup"]) {
+        assert_eq!(
+            images[0].rgba, image.rgba,
+            "{what}: shared and {name} kernels differ"
+        );
+        assert_eq!(
+            images[0].depth, image.depth,
+            "{what}: shared and {name} kernels differ in depth"
+        );
+    }
     let image = &images[0];
     let g = cpu::Gaussians {
         means: &s.means,

@@ -98,7 +98,17 @@ fn raster_row(ctx: &GpuContext, n: usize, w: u32, h: u32, runs: usize) -> Raster
         ctx.wait_idle().unwrap();
         total.push(t.elapsed().as_secs_f64() * 1e3);
         let (mut p, mut s, mut ra) = (0.0, 0.0, 0.0);
-        for k in ctx.take_timings() {
+        let timings = ctx.take_timings();
+        if std::env::var_os("STYLOS_PROFILE_RASTER").is_some() {
+            for k in &timings {
+                eprintln!(
+                    "raster {n} {w}x{h}: {:<45} {:>8.2} ms",
+                    k.label,
+                    k.nanos / 1e6
+                );
+            }
+        }
+        for k in timings {
             let ms = k.nanos / 1e6;
             if k.label.contains("radix") || k.label.contains("indirect") {
                 s += ms;
@@ -194,16 +204,34 @@ fn main() {
     });
     let mut rasters = vec![];
     let only_fusion = args.iter().any(|a| a == "--fusion");
+    // `--raster=N` and `--size=WxH` pick one row of the table; `--raster` alone skips fusion.
+    let only_n: Option<usize> = args
+        .iter()
+        .find_map(|a| a.strip_prefix("--raster="))
+        .and_then(|v| v.parse().ok());
+    let only_size = args.iter().find_map(|a| a.strip_prefix("--size="));
+    let only_raster = only_n.is_some() || args.iter().any(|a| a == "--raster");
     for &n in if only_fusion {
         &[][..]
     } else {
         &[10_000usize, 100_000, 1_000_000][..]
     } {
+        if only_n.is_some_and(|m| m != n) {
+            continue;
+        }
         for &(w, h) in &[(512u32, 512u32), (1280, 720)] {
+            if only_size.is_some_and(|s| s != format!("{w}x{h}")) {
+                continue;
+            }
             rasters.push(raster_row(&ctx, n, w, h, runs));
         }
     }
-    let fusions: Vec<(usize, f64, usize)> = [800_000usize, 4_000_000]
+    let fusion_sizes: &[usize] = if only_raster {
+        &[]
+    } else {
+        &[800_000, 4_000_000]
+    };
+    let fusions: Vec<(usize, f64, usize)> = fusion_sizes
         .iter()
         .map(|&n| {
             let (ms, v) = fusion_ms(&ctx, n, runs);

@@ -150,12 +150,16 @@ pub struct Image {
     pub depth: Vec<f32>,
 }
 
-/// Which compositing kernel runs. Both give the same image.
+/// Which compositing kernel runs. All give the same image.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum RasterKernel {
-    /// `Direct` on CPU adapters (lavapipe), `Shared` elsewhere.
+    /// On CPU adapters (lavapipe) `Subgroup` where subgroups of at least 8 lanes exist, else
+    /// `Direct`; `Shared` on GPUs.
     #[default]
     Auto,
+    /// Each lane loads a different list entry and the subgroup shares them by broadcast; needs
+    /// subgroups of at least 8 lanes (falls back to `Direct` without them). Fastest on CPU drivers.
+    Subgroup,
     /// Gaussians staged 256 at a time in workgroup memory (the usual GPU design).
     Shared,
     /// No workgroup memory or barriers; each pixel walks its tile's list (faster on CPU drivers).
@@ -180,6 +184,19 @@ impl Rasterizer {
         Self {
             kernel,
             ..Self::default()
+        }
+    }
+
+    /// The compositing kernel this adapter runs for `self.kernel`.
+    pub fn resolved_kernel(&self, ctx: &stylos_gpu::GpuContext) -> RasterKernel {
+        let subgroups = ctx.caps.subgroups && ctx.caps.subgroup_min_size >= 8;
+        let cpu = ctx.adapter_info.device_type == stylos_gpu::wgpu::DeviceType::Cpu;
+        match self.kernel {
+            RasterKernel::Auto if cpu && subgroups => RasterKernel::Subgroup,
+            RasterKernel::Auto if cpu => RasterKernel::Direct,
+            RasterKernel::Auto => RasterKernel::Shared,
+            RasterKernel::Subgroup if !subgroups => RasterKernel::Direct,
+            k => k,
         }
     }
 
@@ -297,15 +314,10 @@ impl Rasterizer {
         )?;
         let mut p: Vec<u32> = vec![w, h, tiles_x, 0];
         p.extend(background.iter().chain(&[0.0]).map(|v| v.to_bits()));
-        let direct = match self.kernel {
-            RasterKernel::Auto => ctx.adapter_info.device_type == stylos_gpu::wgpu::DeviceType::Cpu,
-            RasterKernel::Direct => true,
-            RasterKernel::Shared => false,
-        };
-        let (file, entry) = if direct {
-            ("splat/rasterize_direct.wgsl", "rasterize_direct")
-        } else {
-            ("splat/rasterize.wgsl", "rasterize")
+        let (file, entry) = match self.resolved_kernel(ctx) {
+            RasterKernel::Subgroup => ("splat/rasterize_subgroup.wgsl", "rasterize_subgroup"),
+            RasterKernel::Direct => ("splat/rasterize_direct.wgsl", "rasterize_direct"),
+            _ => ("splat/rasterize.wgsl", "rasterize"),
         };
         b.dispatch(
             &*k(file, entry)?,
