@@ -36,6 +36,10 @@ struct Camera {
 @group(0) @binding(6) var<storage, read> sh: array<f32>;
 @group(0) @binding(7) var<storage, read_write> projected: array<Projected>;
 @group(0) @binding(8) var<storage, read_write> tile_counts: array<u32>;
+// Depth-sort input: the depth's bits as the key (positive floats order like their bits), the index
+// as the value. Culled Gaussians emit no intersections, so where they sort does not matter.
+@group(0) @binding(9) var<storage, read_write> depth_keys: array<u32>;
+@group(0) @binding(10) var<storage, read_write> depth_ids: array<u32>;
 
 fn covariance3d(g: u32) -> mat3x3f {
     if (cam.covariance_input != 0u) {
@@ -106,6 +110,7 @@ fn sh_color(g: u32, d: vec3f) -> vec3f {
 fn culled(g: u32) {
     projected[g].rect = vec4u(0u);
     tile_counts[g] = 0u;
+    depth_keys[g] = 0u;
 }
 
 @compute @workgroup_size(256)
@@ -114,6 +119,7 @@ fn project(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u
     if (g >= cam.n) {
         return;
     }
+    depth_ids[g] = g;
     let m = vec3f(means[3u * g], means[3u * g + 1u], means[3u * g + 2u]);
     let p = vec3f(dot(cam.r0.xyz, m) + cam.r0.w, dot(cam.r1.xyz, m) + cam.r1.w, dot(cam.r2.xyz, m) + cam.r2.w);
     let opacity = opacities[g];
@@ -174,6 +180,7 @@ fn project(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u
     out.rect = vec4u(vec2u(lo), vec2u(hi));
     projected[g] = out;
     tile_counts[g] = count;
+    depth_keys[g] = bitcast<u32>(p.z);
 }
 
 //!include splat/common.part.wgsl

@@ -1,6 +1,9 @@
 // stylos-splat: radix sort pass 3 of 3: stable scatter of keys and values by one 4-bit digit.
-// Each invocation owns 8 consecutive keys of its block, so ranks follow input order (stability).
-struct Params { shift: u32, wide: u32, _p0: u32, _p1: u32 }
+// Each invocation owns 32 consecutive keys of its 1024-key block, so ranks follow input order
+// (stability). Arrays are indexed only by loop counters, and a digit's counter is picked by vector
+// compares against constant digit numbers: CPU drivers turn data-dependent register indexing into
+// slow per-lane memory traffic.
+struct Params { shift: u32, _p0: u32, _p1: u32, _p2: u32 }
 @group(0) @binding(0) var<uniform> p: Params;
 @group(0) @binding(1) var<storage, read> count: array<u32>;
 @group(0) @binding(2) var<storage, read> hist: array<u32>;
@@ -11,18 +14,20 @@ struct Params { shift: u32, wide: u32, _p0: u32, _p1: u32 }
 @group(0) @binding(7) var<storage, read_write> hi_out: array<u32>;
 @group(0) @binding(8) var<storage, read_write> val_out: array<u32>;
 
-// counts[d * 128 + thread]: how many of a thread's keys have digit d, then their exclusive prefix.
-var<workgroup> counts: array<u32, 2048>;
+// 64-bit keys (hi:lo); otherwise hi is neither read nor written.
+override WIDE: bool = false;
+
+// Per-thread digit counts, two digits per word: counts[w * 32 + thread], then their exclusive
+// prefix over the threads.
+var<workgroup> counts: array<u32, 256>;
 var<workgroup> shared_n: u32;
 
-fn digit(i: u32) -> u32 {
-    if (p.shift >= 32u) {
-        return (hi_in[i] >> (p.shift - 32u)) & 15u;
-    }
-    return (lo_in[i] >> p.shift) & 15u;
+fn digit(lo: u32, hi: u32) -> u32 {
+    let s = p.shift;
+    return (select(lo, hi, s >= 32u) >> (s & 31u)) & 15u;
 }
 
-@compute @workgroup_size(128)
+@compute @workgroup_size(32)
 fn radix_scatter(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u, @builtin(local_invocation_index) li: u32) {
     if (li == 0u) {
         shared_n = count[0];
@@ -33,41 +38,69 @@ fn radix_scatter(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg:
     if (block >= blocks) {
         return;
     }
-    let base = block * 1024u + li * 8u;
-    var digits: array<u32, 8>;
-    var mine: array<u32, 16>;
-    for (var i = 0u; i < 8u; i++) {
+    let base = block * 1024u + li * 32u;
+    var lo: array<u32, 32>;
+    var hi: array<u32, 32>;
+    var packed0 = vec4u(0u);
+    var packed1 = vec4u(0u);
+    for (var i = 0u; i < 32u; i++) {
+        var d = 16u;
         if (base + i < n) {
-            let d = digit(base + i);
-            digits[i] = d;
-            mine[d] += 1u;
+            lo[i] = lo_in[base + i];
+            if (WIDE) {
+                hi[i] = hi_in[base + i];
+            }
+            d = digit(lo[i], hi[i]);
         }
+        let one = vec4u(1u << ((d & 1u) * 16u));
+        let w = vec4u(d >> 1u);
+        packed0 += select(vec4u(0u), one, w == vec4u(0u, 1u, 2u, 3u));
+        packed1 += select(vec4u(0u), one, w == vec4u(4u, 5u, 6u, 7u));
     }
-    for (var d = 0u; d < 16u; d++) {
-        counts[d * 128u + li] = mine[d];
+    for (var w = 0u; w < 4u; w++) {
+        counts[w * 32u + li] = packed0[w];
+        counts[(w + 4u) * 32u + li] = packed1[w];
     }
     workgroupBarrier();
-    if (li < 16u) {
+    if (li < 8u) {
         var run = 0u;
-        for (var t = 0u; t < 128u; t++) {
-            let v = counts[li * 128u + t];
-            counts[li * 128u + t] = run;
+        for (var t = 0u; t < 32u; t++) {
+            let v = counts[li * 32u + t];
+            counts[li * 32u + t] = run;
             run += v;
         }
     }
     workgroupBarrier();
+    // Where this thread's keys of each digit go: the block's start for the digit plus the keys of
+    // that digit in earlier threads.
+    var next: array<vec4u, 4>;
     for (var d = 0u; d < 16u; d++) {
-        mine[d] = hist[d * blocks + block] + counts[d * 128u + li];
+        let before = (counts[(d >> 1u) * 32u + li] >> ((d & 1u) * 16u)) & 0xffffu;
+        next[d / 4u][d % 4u] = hist[d * blocks + block] + before;
     }
-    for (var i = 0u; i < 8u; i++) {
+    var next0 = next[0];
+    var next1 = next[1];
+    var next2 = next[2];
+    var next3 = next[3];
+    for (var i = 0u; i < 32u; i++) {
         let src = base + i;
         if (src < n) {
-            let d = digits[i];
-            let dst = mine[d];
-            mine[d] = dst + 1u;
-            lo_out[dst] = lo_in[src];
-            if (p.wide != 0u) {
-                hi_out[dst] = hi_in[src];
+            let d = digit(lo[i], hi[i]);
+            let dv = vec4u(d);
+            let h0 = dv == vec4u(0u, 1u, 2u, 3u);
+            let h1 = dv == vec4u(4u, 5u, 6u, 7u);
+            let h2 = dv == vec4u(8u, 9u, 10u, 11u);
+            let h3 = dv == vec4u(12u, 13u, 14u, 15u);
+            let z = vec4u(0u);
+            let picked = select(z, next0, h0) + select(z, next1, h1) + select(z, next2, h2) + select(z, next3, h3);
+            let dst = picked.x + picked.y + picked.z + picked.w;
+            next0 += select(z, vec4u(1u), h0);
+            next1 += select(z, vec4u(1u), h1);
+            next2 += select(z, vec4u(1u), h2);
+            next3 += select(z, vec4u(1u), h3);
+            lo_out[dst] = lo[i];
+            if (WIDE) {
+                hi_out[dst] = hi[i];
             }
             val_out[dst] = val_in[src];
         }

@@ -1,10 +1,12 @@
-// stylos-splat: exclusive prefix sum of per-Gaussian tile counts (one workgroup, chunked), and the
-// total: sizes[0] = min(total, capacity) (what later passes process), sizes[1] = the true total.
+// stylos-splat: exclusive prefix sum of per-Gaussian tile counts taken in depth order
+// (offsets[k] for the Gaussian order[k]; one workgroup, chunked), and the total:
+// sizes[0] = min(total, capacity) (what later passes process), sizes[1] = the true total.
 struct Params { n: u32, capacity: u32, _p0: u32, _p1: u32 }
 @group(0) @binding(0) var<uniform> p: Params;
 @group(0) @binding(1) var<storage, read> counts: array<u32>;
-@group(0) @binding(2) var<storage, read_write> offsets: array<u32>;
-@group(0) @binding(3) var<storage, read_write> sizes: array<u32>;
+@group(0) @binding(2) var<storage, read> order: array<u32>;
+@group(0) @binding(3) var<storage, read_write> offsets: array<u32>;
+@group(0) @binding(4) var<storage, read_write> sizes: array<u32>;
 
 var<workgroup> partial: array<u32, 256>;
 
@@ -15,7 +17,7 @@ fn scan(@builtin(local_invocation_index) li: u32) {
     let end = min(start + chunk, p.n);
     var sum = 0u;
     for (var j = start; j < end; j++) {
-        sum += counts[j];
+        sum += counts[order[j]];
     }
     partial[li] = sum;
     workgroupBarrier();
@@ -33,6 +35,6 @@ fn scan(@builtin(local_invocation_index) li: u32) {
     var run = partial[li];
     for (var j = start; j < end; j++) {
         offsets[j] = run;
-        run += counts[j];
+        run += counts[order[j]];
     }
 }

@@ -224,7 +224,9 @@ impl Rasterizer {
         let tile_counts = u32s(n)?;
         let offsets = u32s(n)?;
         let sizes = u32s(2)?;
-        let (key_lo, key_hi, values) = (u32s(cap)?, u32s(cap)?, u32s(cap)?);
+        let (depth_keys, depth_ids) = (u32s(n)?, u32s(n)?);
+        let gaussians = Tensor::from_u32(ctx, &[1], &[n as u32])?;
+        let (tiles, values) = (u32s(cap)?, u32s(cap)?);
         let ranges = u32s(2 * (tiles_x * tiles_y) as usize)?;
         let rgba = Tensor::zeros(ctx, &[h as usize, w as usize, 4], DType::F32)?;
         let depth = Tensor::zeros(ctx, &[h as usize, w as usize], DType::F32)?;
@@ -273,37 +275,31 @@ impl Rasterizer {
                 splats.sh,
                 &projected,
                 &tile_counts,
+                &depth_keys,
+                &depth_ids,
             ],
             Grid::cover(n as u64, 256),
         )?;
+        // Gaussians by depth (stable, so ties keep index order); then intersections, written in that
+        // order, stably by tile: the same order as one sort by (tile, depth), on far fewer bits.
+        let by_depth = radix_sort(b, &depth_keys, None, &depth_ids, &gaussians, 32)?;
         let p = [n as u32, cap as u32, 0, 0];
         b.dispatch(
             &*k("splat/scan.wgsl", "scan")?,
             bytemuck::cast_slice(&p),
-            &[&tile_counts, &offsets, &sizes],
+            &[&tile_counts, &by_depth.values, &offsets, &sizes],
             Grid::xyz(1, 1, 1),
         )?;
         let p = [n as u32, cap as u32, tiles_x, 0];
         b.dispatch(
             &*k("splat/emit.wgsl", "emit")?,
             bytemuck::cast_slice(&p),
-            &[&projected, &offsets, &key_lo, &key_hi, &values],
+            &[&projected, &by_depth.values, &offsets, &tiles, &values],
             Grid::cover(n as u64, 256),
         )?;
-        // Depth bits below, tile index above: only as many tile bits as there are tiles.
         let tile_bits = u32::BITS - (tiles_x * tiles_y).leading_zeros();
-        let sorted = radix_sort(
-            b,
-            &key_lo,
-            Some(&key_hi),
-            &values,
-            &sizes,
-            32 + tile_bits.max(1),
-        )?;
-        let sorted_tiles = sorted
-            .hi
-            .as_ref()
-            .ok_or_else(|| GpuError::Shape("64-bit sort lost its high keys".into()))?;
+        let sorted = radix_sort(b, &tiles, None, &values, &sizes, tile_bits.max(1))?;
+        let sorted_tiles = &sorted.lo;
         let args = b.indirect_args(&sizes, 0, 256)?;
         b.dispatch_indirect(
             &*k("splat/tile_ranges.wgsl", "tile_ranges")?,

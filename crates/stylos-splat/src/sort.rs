@@ -118,8 +118,12 @@ fn sort(
     let args = b.indirect_args(count, 0, 1024)?;
     let k_hist = ctx.kernel("splat/radix_histogram.wgsl", "radix_histogram", &[])?;
     let k_scan = ctx.kernel("splat/radix_scan.wgsl", "radix_scan", &[])?;
-    let k_scatter = ctx.kernel("splat/radix_scatter.wgsl", "radix_scatter", &[])?;
     let wide = hi.is_some() as u32;
+    let k_scatter = ctx.kernel(
+        "splat/radix_scatter.wgsl",
+        "radix_scatter",
+        &[("WIDE", wide as f64)],
+    )?;
     for pass in 0..max_passes {
         let src = if pass == 0 {
             &input
@@ -127,7 +131,7 @@ fn sort(
             &sets[(pass as usize + 1) % 2]
         };
         let dst = &sets[pass as usize % 2];
-        let params = [4 * pass, wide, 0, 0];
+        let params = [4 * pass, 0, 0, 0];
         let params = bytemuck::cast_slice(&params);
         let hi_in = src.hi.as_ref().unwrap_or(&placeholder);
         let hi_out = dst.hi.as_ref().unwrap_or(&hi_sink);
@@ -135,10 +139,12 @@ fn sort(
             Some(a) => (a, pass as u64 * 32, pass as u64 * 32 + 16),
             None => (&args, 0, 0),
         };
+        // The histogram reads only the word that holds this pass's digit.
+        let digit_word = if 4 * pass >= 32 { hi_in } else { &src.lo };
         b.dispatch_indirect(
             &k_hist,
             params,
-            &[count, &src.lo, hi_in, &hist],
+            &[count, digit_word, &hist],
             grid_args,
             grid_at,
         )?;
