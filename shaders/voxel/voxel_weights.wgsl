@@ -1,5 +1,7 @@
 // stylos-splat: per voxel, the confidence softmax w_t = exp(c_t − max c) / (Σ exp(c_j − max c) + 1e-6)
 // over its points, the weighted mean position Σ w_t·p_t and the point count. Sums run in pixel order.
+// Two sweeps over the points: the maximum and the sum together (the sum rescaled whenever the
+// maximum grows), then the weights and the mean; each point's data is gathered as few times as that.
 struct Params { _p0: u32, _p1: u32, _p2: u32, _p3: u32 }
 @group(0) @binding(0) var<uniform> p: Params;
 @group(0) @binding(1) var<storage, read> count: array<u32>;
@@ -7,11 +9,11 @@ struct Params { _p0: u32, _p1: u32, _p2: u32, _p3: u32 }
 @group(0) @binding(3) var<storage, read> sorted_point: array<u32>;
 @group(0) @binding(4) var<storage, read> confidence: array<f32>;
 @group(0) @binding(5) var<storage, read> positions: array<f32>;
-// The weights in sorted-point order, so feature sums read them contiguously (voxel_unsort.wgsl
-// puts them back in point order).
+// The weights in sorted-point order, so feature sums read them contiguously, and in point order.
 @group(0) @binding(6) var<storage, read_write> sorted_weights: array<f32>;
-@group(0) @binding(7) var<storage, read_write> means: array<f32>;
-@group(0) @binding(8) var<storage, read_write> counts: array<u32>;
+@group(0) @binding(7) var<storage, read_write> weights: array<f32>;
+@group(0) @binding(8) var<storage, read_write> means: array<f32>;
+@group(0) @binding(9) var<storage, read_write> counts: array<u32>;
 
 @compute @workgroup_size(64)
 fn voxel_weights(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u, @builtin(local_invocation_index) li: u32) {
@@ -23,22 +25,20 @@ fn voxel_weights(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg:
     let s = start[v];
     let e = start[v + 1u];
     var m = confidence[sorted_point[s]];
-    for (var q = s + 1u; q < e; q++) {
-        m = max(m, confidence[sorted_point[q]]);
-    }
-    // exp(c − max) is kept in the (contiguous) output, then divided in place: one exp per point.
     var sum = 0.0;
     for (var q = s; q < e; q++) {
-        let x = exp(confidence[sorted_point[q]] - m);
-        sorted_weights[q] = x;
-        sum += x;
+        let c = confidence[sorted_point[q]];
+        let top = max(m, c);
+        sum = sum * exp(m - top) + exp(c - top);
+        m = top;
     }
     let denom = sum + 1e-6;
     var mean = vec3f(0.0);
     for (var q = s; q < e; q++) {
         let t = sorted_point[q];
-        let w = sorted_weights[q] / denom;
+        let w = exp(confidence[t] - m) / denom;
         sorted_weights[q] = w;
+        weights[t] = w;
         mean += w * vec3f(positions[3u * t], positions[3u * t + 1u], positions[3u * t + 2u]);
     }
     means[3u * v] = mean.x;

@@ -217,30 +217,34 @@ pub async fn fuse_async(
             confidence,
             positions,
             &sorted_weights,
+            &weights,
             &means,
             &counts,
         ],
         &voxel_args64,
         0,
     )?;
-    b.dispatch(
-        &*k("voxel/voxel_unsort.wgsl", "voxel_unsort")?,
-        bytemuck::cast_slice(&[nn, 0, 0, 0]),
-        &[&by_voxel.values, &sorted_weights, &weights],
-        cover(n, 256),
-    )?;
     let mut fused = Vec::new();
     for f in features {
         let channels = f.numel() / n.max(1);
         let out = Tensor::zeros(ctx, &[cap, channels.max(1)], DType::F32)?;
-        let p = [channels as u32, 0, 0, 0];
-        b.dispatch_indirect(
-            &*k("voxel/voxel_features.wgsl", "voxel_features")?,
-            bytemuck::cast_slice(&p),
-            &[&count, &start, &by_voxel.values, &sorted_weights, f, &out],
-            &voxel_args64,
-            0,
-        )?;
+        // Sweeps of at most 16 channels, each compiled for its exact width.
+        for first in (0..channels).step_by(16) {
+            let width = (channels - first).min(16);
+            let kernel = ctx.kernel(
+                "voxel/voxel_features.wgsl",
+                "voxel_features",
+                &[("CHANNELS", channels as f64), ("WIDTH", width as f64)],
+            )?;
+            let p = [first as u32, 0, 0, 0];
+            b.dispatch_indirect(
+                &kernel,
+                bytemuck::cast_slice(&p),
+                &[&count, &start, &by_voxel.values, &sorted_weights, f, &out],
+                &voxel_args64,
+                0,
+            )?;
+        }
         fused.push((out, channels));
     }
     b.submit()?;
@@ -444,6 +448,8 @@ mod tests {
         check(&ctx, &random_points(&mut r, 5000, 0.05), 0.01, 11, 1);
         // About one point per voxel, negative coordinates included.
         check(&ctx, &random_points(&mut r, 3000, 10.0), 0.002, 3, 2);
+        // More channels than one 16-channel sweep: 16 + 16 + 5.
+        check(&ctx, &random_points(&mut r, 2000, 0.2), 0.02, 37, 5);
         // Points exactly on voxel boundaries (k + 0.5): ties go to the even key.
         let boundary: Vec<[f32; 3]> = (-20..20)
             .map(|i| [i as f32 + 0.5, -(i as f32) - 0.5, 0.5 * i as f32])
