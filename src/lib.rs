@@ -8,5 +8,6 @@
 //! - [`splat`]: Gaussian scenes, PLY, voxel fusion and the tile rasterizer.
 
 pub use stylos_gpu as gpu;
+pub use stylos_model as model;
 pub use stylos_nn as nn;
 pub use stylos_splat as splat;

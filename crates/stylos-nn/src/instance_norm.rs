@@ -56,6 +56,44 @@ pub fn instance_norm_stats(b: &mut Batch, x: &Tensor, joint: bool) -> Result<Nor
     Ok(NormStats { mean, var })
 }
 
+/// Mean and biased variance of each channel of `x` `[N, C, ...]` over all images, each pixel weighted
+/// by `weights` `[N, H·W]` (the same weight for every channel): `mean = Σ w·x / Σ w`,
+/// `var = Σ w·(x − mean)² / Σ w`. Returns `[C]` statistics. The weights must have a positive sum.
+pub fn instance_norm_stats_weighted(
+    b: &mut Batch,
+    x: &Tensor,
+    weights: &Tensor,
+) -> Result<NormStats> {
+    let (n, c, hw) = nc_hw(x, "instance-norm input")?;
+    weights.expect_dtype(DType::F32, "instance-norm pixel weights")?;
+    if weights.numel() != n * hw {
+        return Err(GpuError::Shape(format!(
+            "instance-norm pixel weights {:?} do not match input {:?} (need [{n}, {hw}])",
+            weights.shape(),
+            x.shape()
+        )));
+    }
+    if n == 0 || c == 0 || hw == 0 {
+        return Err(GpuError::Shape(format!(
+            "instance-norm statistics of an empty tensor {:?}",
+            x.shape()
+        )));
+    }
+    let mean = Tensor::zeros(b.ctx(), &[c], DType::F32)?;
+    let var = Tensor::zeros(b.ctx(), &[c], DType::F32)?;
+    let k = b
+        .ctx()
+        .kernel("nn/instance_norm_weighted.wgsl", "weighted_stats", &[])?;
+    let params = Params::new().u(n).u(c).u(hw).u(0);
+    b.dispatch(
+        &k,
+        params.bytes(),
+        &[x, weights, &mean, &var],
+        Grid::linear(c as u64),
+    )?;
+    Ok(NormStats { mean, var })
+}
+
 const NORMALIZE: u32 = 1;
 const HAS_SCALE: u32 = 2;
 const HAS_SHIFT: u32 = 4;
@@ -215,6 +253,28 @@ pub mod cpu {
         (means, vars)
     }
 
+    /// Per-channel (mean, biased variance) over all images with a weight per pixel (`w` `[N, HW]`).
+    pub fn stats_weighted(x: &[f32], n: usize, c: usize, w: &[f32]) -> (Vec<f32>, Vec<f32>) {
+        let hw = x.len() / (n * c);
+        let (mut means, mut vars) = (Vec::new(), Vec::new());
+        for ci in 0..c {
+            let vals = || {
+                (0..n).flat_map(move |ni| {
+                    (0..hw).map(move |i| (w[ni * hw + i] as f64, x[(ni * c + ci) * hw + i] as f64))
+                })
+            };
+            let total: f64 = vals().map(|(w, _)| w).sum();
+            let mean = vals().map(|(w, v)| w * v).sum::<f64>() / total;
+            let var = vals()
+                .map(|(w, v)| w * (v - mean) * (v - mean))
+                .sum::<f64>()
+                / total;
+            means.push(mean as f32);
+            vars.push(var as f32);
+        }
+        (means, vars)
+    }
+
     /// An operand that is per channel (`len == c`) or per image-channel (`len == n·c`), at plane `p`.
     fn at(t: Option<&[f32]>, p: usize, c: usize, default: f64) -> f64 {
         t.map_or(default, |t| t[if t.len() == c { p % c } else { p }] as f64)
@@ -295,6 +355,49 @@ mod tests {
             // The variance (about 1/3) to a few parts in 10^6 despite the offset of 100.
             assert_close(&got[2 * i + 1], var, 1e-6, 1e-5, &format!("var {what}"));
         }
+    }
+
+    #[test]
+    fn weighted_stats_match_the_cpu_reference() {
+        let ctx = test_ctx();
+        let mut r = rng(35);
+        for s in [[1usize, 1, 1, 1], [3, 5, 7, 9], [2, 4, 33, 40]] {
+            let [n, c, h, w] = s;
+            let xv: Vec<f32> = random_vec(&mut r, n * c * h * w, 1.0)
+                .iter()
+                .map(|v| v + 50.0)
+                .collect();
+            // Positive weights, some zero (pixels that do not count).
+            let wv: Vec<f32> = random_vec(&mut r, n * h * w, 1.0)
+                .iter()
+                .enumerate()
+                .map(|(i, v)| if i % 7 == 3 { 0.0 } else { v.abs() + 0.01 })
+                .collect();
+            let xt = Tensor::from_f32(&ctx, &s, &xv).unwrap();
+            let wt = Tensor::from_f32(&ctx, &[n, h * w], &wv).unwrap();
+            let mut b = Batch::new(&ctx);
+            let st = instance_norm_stats_weighted(&mut b, &xt, &wt).unwrap();
+            b.submit().unwrap();
+            let got = ctx.read_all(&[&st.mean, &st.var]).unwrap();
+            let (mean, var) = cpu::stats_weighted(&xv, n, c, &wv);
+            assert_close(&got[0], &mean, 0.0, 2e-7, &format!("weighted mean {s:?}"));
+            assert_close(&got[1], &var, 1e-6, 1e-5, &format!("weighted var {s:?}"));
+            // Uniform weights give the joint statistics.
+            let ones = Tensor::from_f32(&ctx, &[n, h * w], &vec![1.0; n * h * w]).unwrap();
+            let mut b = Batch::new(&ctx);
+            let uw = instance_norm_stats_weighted(&mut b, &xt, &ones).unwrap();
+            let joint = instance_norm_stats(&mut b, &xt, true).unwrap();
+            b.submit().unwrap();
+            let got = ctx
+                .read_all(&[&uw.mean, &uw.var, &joint.mean, &joint.var])
+                .unwrap();
+            assert_close(&got[0], &got[2], 0.0, 1e-6, "uniform weights: mean");
+            assert_close(&got[1], &got[3], 1e-6, 1e-5, "uniform weights: var");
+        }
+        let xt = Tensor::from_f32(&ctx, &[1, 2, 2, 2], &[0.0; 8]).unwrap();
+        let wt = Tensor::from_f32(&ctx, &[1, 3], &[1.0; 3]).unwrap();
+        let mut b = Batch::new(&ctx);
+        assert!(instance_norm_stats_weighted(&mut b, &xt, &wt).is_err());
     }
 
     #[test]

@@ -226,6 +226,20 @@ impl WeightFile {
         ))
     }
 
+    /// An I8 tensor (quantized weights stored with a separate scale), with its shape.
+    pub fn i8(
+        &self,
+        name: &str,
+        expected_shape: Option<&[usize]>,
+    ) -> Result<(Vec<usize>, Vec<i8>), WeightsError> {
+        let (dtype, shape, bytes) = self.raw(name)?;
+        if dtype != Dtype::I8 {
+            return Err(self.dtype_err(name, "I8", dtype));
+        }
+        self.check_shape(name, &shape, expected_shape)?;
+        Ok((shape, bytes.iter().map(|&b| b as i8).collect()))
+    }
+
     /// Uploads `name` as stored: F32 as f32, F16 and BF16 packed two per word (no f32 copy).
     pub fn upload(
         &self,

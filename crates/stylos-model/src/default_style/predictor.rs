@@ -1,0 +1,173 @@
+//! The style predictor: MobileNetV2 1.0 (stem, 17 inverted-residual blocks, 1×1 head to 1280), global
+//! average pooling and a 1280 → 100 bottleneck. All padding is zero padding; stride-2 layers pad only
+//! the bottom and right by one pixel (TensorFlow "SAME" on even sizes).
+use stylos_gpu::{Batch, GpuContext, Tensor};
+use stylos_nn::Activation;
+use stylos_nn::conv2d::{Conv2dOptions, Padding, conv2d};
+use stylos_nn::elementwise::add;
+use stylos_nn::instance_norm::instance_norm_stats;
+use stylos_nn::linear::{LinearOptions, linear};
+use stylos_nn::weights::WeightFile;
+
+use super::weights::{EMBEDDED_PREDICTOR, Layers, embedded};
+use super::{EMBEDDING_DIM, Result, RgbImage, STYLE_SIZE, StyleEmbedding, StyleError};
+
+/// One conv with its bias.
+struct Conv {
+    w: Tensor,
+    b: Tensor,
+}
+
+struct Block {
+    expand: Option<Conv>,
+    dw: Conv,
+    project: Conv,
+    channels: usize,
+    stride: usize,
+    residual: bool,
+}
+
+/// MobileNetV2 style predictor: `[N, 3, 256, 256]` in `[0, 1]` → `[N, 100]`.
+pub struct StylePredictor {
+    stem: Conv,
+    blocks: Vec<Block>,
+    head: Conv,
+    bottleneck: Tensor,
+}
+
+/// (expansion t, output channels c, repeats n, first stride s) of MobileNetV2.
+const STAGES: [(usize, usize, usize, usize); 7] = [
+    (1, 16, 1, 1),
+    (6, 24, 2, 2),
+    (6, 32, 3, 2),
+    (6, 64, 4, 2),
+    (6, 96, 3, 1),
+    (6, 160, 3, 2),
+    (6, 320, 1, 1),
+];
+
+fn padding(stride: usize) -> Padding {
+    if stride == 2 {
+        Padding::new(0, 1, 0, 1)
+    } else {
+        Padding::uniform(1)
+    }
+}
+
+impl StylePredictor {
+    /// The predictor with the weights embedded in the binary.
+    pub fn embedded(ctx: &GpuContext) -> Result<Self> {
+        Self::load(
+            ctx,
+            &embedded("style_predict.safetensors", EMBEDDED_PREDICTOR)?,
+        )
+    }
+
+    /// From a converted weights file (`predict.*` tensors, see `assets/models/README.md`).
+    pub fn load(ctx: &GpuContext, file: &WeightFile) -> Result<Self> {
+        let l = Layers { file, ctx };
+        let conv = |name: &str, hwio: [usize; 4]| -> Result<Conv> {
+            Ok(Conv {
+                w: l.conv(name, hwio)?,
+                b: l.bias(name, hwio[3])?,
+            })
+        };
+        let stem = conv("predict.stem", [3, 3, 3, 32])?;
+        let mut blocks = Vec::new();
+        let mut cin = 32;
+        for (t, c, n, s) in STAGES {
+            for r in 0..n {
+                let k = blocks.len();
+                let cexp = t * cin;
+                let stride = if r == 0 { s } else { 1 };
+                blocks.push(Block {
+                    expand: (t != 1)
+                        .then(|| conv(&format!("predict.b{k}.expand"), [1, 1, cin, cexp]))
+                        .transpose()?,
+                    dw: conv(&format!("predict.b{k}.dw"), [3, 3, 1, cexp])?,
+                    project: conv(&format!("predict.b{k}.project"), [1, 1, cexp, c])?,
+                    channels: cexp,
+                    stride,
+                    residual: stride == 1 && cin == c,
+                });
+                cin = c;
+            }
+        }
+        Ok(Self {
+            stem,
+            blocks,
+            head: conv("predict.head", [1, 1, 320, 1280])?,
+            bottleneck: l.matrix("predict.bottleneck", 1280, EMBEDDING_DIM)?,
+        })
+    }
+
+    /// Records the embedding of `images` `[N, 3, 256, 256]`; the result is `[N, 100]`. With `trace`,
+    /// named intermediates are kept there (`stem_relu6`, `block{k}_out`, `head_relu6`, `pooled`).
+    pub fn record(
+        &self,
+        b: &mut Batch,
+        images: &Tensor,
+        mut trace: Option<&mut Vec<(String, Tensor)>>,
+    ) -> Result<Tensor> {
+        let s = images.shape();
+        if s.len() != 4 || s[1] != 3 || s[2] != STYLE_SIZE || s[3] != STYLE_SIZE {
+            return Err(StyleError::Input(format!(
+                "the style predictor takes [N, 3, {STYLE_SIZE}, {STYLE_SIZE}] images, got {s:?}"
+            )));
+        }
+        let mut keep = |name: &str, t: &Tensor| {
+            if let Some(v) = trace.as_deref_mut() {
+                v.push((name.to_string(), t.clone()));
+            }
+        };
+        let relu6 = Activation::Relu6;
+        let pointwise = |act| Conv2dOptions::new(1, 0).with_activation(act);
+        let mut stem = Conv2dOptions::new(2, 0).with_activation(relu6);
+        stem.padding = padding(2);
+        let mut x = conv2d(b, images, &self.stem.w, Some(&self.stem.b), &stem)?;
+        keep("stem_relu6", &x);
+        for (k, blk) in self.blocks.iter().enumerate() {
+            let input = x.clone();
+            if let Some(e) = &blk.expand {
+                x = conv2d(b, &x, &e.w, Some(&e.b), &pointwise(relu6))?;
+            }
+            let mut dw = Conv2dOptions::new(blk.stride, 0)
+                .with_groups(blk.channels)
+                .with_activation(relu6);
+            dw.padding = padding(blk.stride);
+            x = conv2d(b, &x, &blk.dw.w, Some(&blk.dw.b), &dw)?;
+            x = conv2d(
+                b,
+                &x,
+                &blk.project.w,
+                Some(&blk.project.b),
+                &pointwise(Activation::None),
+            )?;
+            if blk.residual {
+                x = add(b, &x, &input)?;
+            }
+            keep(&format!("block{k}_out"), &x);
+        }
+        x = conv2d(b, &x, &self.head.w, Some(&self.head.b), &pointwise(relu6))?;
+        keep("head_relu6", &x);
+        let n = x.shape()[0];
+        let pooled = instance_norm_stats(b, &x, false)?.mean;
+        keep("pooled", &pooled);
+        let v = linear(b, &pooled, &self.bottleneck, LinearOptions::default())?;
+        Ok(v.reshape(&[n, EMBEDDING_DIM])?)
+    }
+
+    /// The embedding of one style image (centre square crop, resized to 256²).
+    pub fn embed(&self, ctx: &GpuContext, image: &RgbImage) -> Result<StyleEmbedding> {
+        self.embed_planar(ctx, &image.style_input())
+    }
+
+    /// The embedding of an already prepared `[1, 3, 256, 256]` input in `[0, 1]`.
+    pub fn embed_planar(&self, ctx: &GpuContext, input: &[f32]) -> Result<StyleEmbedding> {
+        let x = Tensor::from_f32(ctx, &[1, 3, STYLE_SIZE, STYLE_SIZE], input)?;
+        let mut b = Batch::new(ctx);
+        let v = self.record(&mut b, &x, None)?;
+        b.submit()?;
+        StyleEmbedding::new(v.to_f32_vec(ctx)?)
+    }
+}

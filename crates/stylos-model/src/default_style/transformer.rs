@@ -1,0 +1,285 @@
+//! The style transformer (width multiplier 0.25): three contracting convs with folded batch norm,
+//! five residual blocks and three expanding convs, every one of the last 13 followed by conditional
+//! instance norm whose γ and β are affine maps of the 100-d style embedding. All padding is reflect
+//! padding; the two upsamplings are nearest ×2 before the pad.
+use stylos_gpu::{Batch, GpuContext, Tensor};
+use stylos_nn::Activation;
+use stylos_nn::conv2d::{Conv2dOptions, PadMode, conv2d};
+use stylos_nn::elementwise::add;
+use stylos_nn::linear::{LinearOptions, linear};
+use stylos_nn::resize::upsample_nearest;
+use stylos_nn::weights::WeightFile;
+
+use super::cin::{NormMode, cin};
+use super::weights::{EMBEDDED_TRANSFORMER, Layers, embedded};
+use super::{EMBEDDING_DIM, Result, StyleEmbedding, StyleError};
+
+/// The 13 normalised layers and their channel counts, in network order.
+const NORMED: [(&str, usize); 13] = [
+    ("res1.conv1", 32),
+    ("res1.conv2", 32),
+    ("res2.conv1", 32),
+    ("res2.conv2", 32),
+    ("res3.conv1", 32),
+    ("res3.conv2", 32),
+    ("res4.conv1", 32),
+    ("res4.conv2", 32),
+    ("res5.conv1", 32),
+    ("res5.conv2", 32),
+    ("expand1", 16),
+    ("expand2", 8),
+    ("expand3", 3),
+];
+
+/// γ and β of each normalised layer for S styles (`[S, C]`; S = 1 is shared by all views).
+pub struct StyleParams {
+    pub styles: usize,
+    /// (γ, β) per layer, in network order.
+    pub layers: Vec<(Tensor, Tensor)>,
+}
+
+impl StyleParams {
+    /// The pair for `layer`, shaped for a batch of `n` views.
+    pub(crate) fn for_batch(&self, layer: usize, n: usize) -> Result<(Tensor, Tensor)> {
+        let (g, b) = &self.layers[layer];
+        let c = g.shape()[1];
+        match self.styles {
+            1 => Ok((g.reshape(&[c])?, b.reshape(&[c])?)),
+            s if s == n => Ok((g.clone(), b.clone())),
+            s => Err(StyleError::Input(format!(
+                "{s} styles for {n} views (give one style, or one per view)"
+            ))),
+        }
+    }
+}
+
+struct Head {
+    gamma_w: Tensor,
+    gamma_b: Tensor,
+    beta_w: Tensor,
+    beta_b: Tensor,
+}
+
+/// Content `[N, 3, H, W]` (H, W multiples of 4, at least 8) + style → stylized `[N, 3, H, W]`.
+pub struct StyleTransformer {
+    contract: Vec<(Tensor, Tensor)>,
+    res: Vec<(Tensor, Tensor)>,
+    expand: Vec<Tensor>,
+    heads: Vec<Head>,
+}
+
+impl StyleTransformer {
+    /// The transformer with the weights embedded in the binary.
+    pub fn embedded(ctx: &GpuContext) -> Result<Self> {
+        Self::load(
+            ctx,
+            &embedded("style_transform.safetensors", EMBEDDED_TRANSFORMER)?,
+        )
+    }
+
+    /// From a converted weights file (`transform.*` tensors, see `assets/models/README.md`).
+    pub fn load(ctx: &GpuContext, file: &WeightFile) -> Result<Self> {
+        let l = Layers { file, ctx };
+        let mut contract = Vec::new();
+        for (i, (k, cin, cout)) in [(9, 3, 8), (3, 8, 16), (3, 16, 32)].into_iter().enumerate() {
+            let name = format!("transform.contract{}", i + 1);
+            contract.push((l.conv(&name, [k, k, cin, cout])?, l.bias(&name, cout)?));
+        }
+        let mut res = Vec::new();
+        for r in 1..=5 {
+            res.push((
+                l.conv(&format!("transform.res{r}.conv1"), [3, 3, 32, 32])?,
+                l.conv(&format!("transform.res{r}.conv2"), [3, 3, 32, 32])?,
+            ));
+        }
+        let expand = vec![
+            l.conv("transform.expand1", [3, 3, 32, 16])?,
+            l.conv("transform.expand2", [3, 3, 16, 8])?,
+            l.conv("transform.expand3", [9, 9, 8, 3])?,
+        ];
+        let mut heads = Vec::new();
+        for (layer, c) in NORMED {
+            let head = |which: &str| -> Result<(Tensor, Tensor)> {
+                let name = format!("transform.style.{layer}.{which}");
+                Ok((l.matrix(&name, EMBEDDING_DIM, c)?, l.bias(&name, c)?))
+            };
+            let ((gamma_w, gamma_b), (beta_w, beta_b)) = (head("gamma")?, head("beta")?);
+            heads.push(Head {
+                gamma_w,
+                gamma_b,
+                beta_w,
+                beta_b,
+            });
+        }
+        Ok(Self {
+            contract,
+            res,
+            expand,
+            heads,
+        })
+    }
+
+    /// Records γ and β of every normalised layer for embeddings `v` `[S, 100]`.
+    pub fn record_params(&self, b: &mut Batch, v: &Tensor) -> Result<StyleParams> {
+        let &[styles, EMBEDDING_DIM] = v.shape() else {
+            return Err(StyleError::Input(format!(
+                "style embeddings must be [S, {EMBEDDING_DIM}], got {:?}",
+                v.shape()
+            )));
+        };
+        let mut layers = Vec::new();
+        for h in &self.heads {
+            let mut affine = |w, bias| {
+                linear(
+                    b,
+                    v,
+                    w,
+                    LinearOptions {
+                        bias: Some(bias),
+                        ..Default::default()
+                    },
+                )
+            };
+            let gamma = affine(&h.gamma_w, &h.gamma_b)?;
+            let beta = affine(&h.beta_w, &h.beta_b)?;
+            layers.push((gamma, beta));
+        }
+        Ok(StyleParams { styles, layers })
+    }
+
+    /// γ and β for one or more embeddings (one per view, or one for all).
+    pub fn params(
+        &self,
+        ctx: &GpuContext,
+        b: &mut Batch,
+        styles: &[&StyleEmbedding],
+    ) -> Result<StyleParams> {
+        let v: Vec<f32> = styles
+            .iter()
+            .flat_map(|s| s.values().iter().copied())
+            .collect();
+        let t = Tensor::from_f32(ctx, &[styles.len(), EMBEDDING_DIM], &v)?;
+        self.record_params(b, &t)
+    }
+
+    /// Stylizes `n` planar views `[N, 3, h, w]` in `[0, 1]` of any size (padded to a multiple of 4 and
+    /// cropped back) with one style for all views or one per view; returns the same layout.
+    pub fn stylize_planar(
+        &self,
+        ctx: &GpuContext,
+        views: &[f32],
+        n: usize,
+        hw: (usize, usize),
+        styles: &[&StyleEmbedding],
+        mode: &NormMode,
+    ) -> Result<Vec<f32>> {
+        run_padded(ctx, views, n, hw, |b, x| {
+            let params = self.params(ctx, b, styles)?;
+            self.record(b, x, &params, mode, None)
+        })
+    }
+
+    /// Records the stylization of `content` `[N, 3, H, W]`. With `trace`, named intermediates are
+    /// kept there (`contract1_relu`, `contract3_relu`, `res1_conv1_conv`, `res1_conv1_cin_relu`,
+    /// `residual_stack_out`, `expand{1,2}_cin_relu`, `expand3_cin_presigmoid`).
+    pub fn record(
+        &self,
+        b: &mut Batch,
+        content: &Tensor,
+        params: &StyleParams,
+        mode: &NormMode,
+        mut trace: Option<&mut Vec<(String, Tensor)>>,
+    ) -> Result<Tensor> {
+        let n = check_content(content, "style transformer")?;
+        let mut keep = |name: &str, t: &Tensor| {
+            if let Some(v) = trace.as_deref_mut() {
+                v.push((name.to_string(), t.clone()));
+            }
+        };
+        let reflect = |stride, pad| Conv2dOptions::new(stride, pad).with_mode(PadMode::Reflect);
+        let relu = Activation::Relu;
+        let mut x = content.clone();
+        for (i, (w, bias)) in self.contract.iter().enumerate() {
+            let (stride, pad) = if i == 0 { (1, 4) } else { (2, 1) };
+            x = conv2d(
+                b,
+                &x,
+                w,
+                Some(bias),
+                &reflect(stride, pad).with_activation(relu),
+            )?;
+            if i != 1 {
+                keep(&format!("contract{}_relu", i + 1), &x);
+            }
+        }
+        let mut layer = 0;
+        let mut norm = |b: &mut Batch, x: &Tensor, act| -> Result<Tensor> {
+            let (g, beta) = params.for_batch(layer, n)?;
+            layer += 1;
+            cin(b, x, &g, &beta, mode, act)
+        };
+        for (r, (w1, w2)) in self.res.iter().enumerate() {
+            let h = conv2d(b, &x, w1, None, &reflect(1, 1))?;
+            if r == 0 {
+                keep("res1_conv1_conv", &h);
+            }
+            let h = norm(b, &h, relu)?;
+            if r == 0 {
+                keep("res1_conv1_cin_relu", &h);
+            }
+            let h = conv2d(b, &h, w2, None, &reflect(1, 1))?;
+            let h = norm(b, &h, Activation::None)?;
+            x = add(b, &x, &h)?;
+        }
+        keep("residual_stack_out", &x);
+        for (i, w) in self.expand[..2].iter().enumerate() {
+            let up = upsample_nearest(b, &x, 2)?;
+            let h = conv2d(b, &up, w, None, &reflect(1, 1))?;
+            x = norm(b, &h, relu)?;
+            keep(&format!("expand{}_cin_relu", i + 1), &x);
+        }
+        let h = conv2d(b, &x, &self.expand[2], None, &reflect(1, 4))?;
+        let logits = norm(b, &h, Activation::None)?;
+        keep("expand3_cin_presigmoid", &logits);
+        Ok(stylos_nn::elementwise::activate(
+            b,
+            &logits,
+            Activation::Sigmoid,
+        )?)
+    }
+}
+
+/// Pads `n` planar RGB views `[N, 3, h, w]` of any size (sides at least 8) on the bottom and right to
+/// a multiple of 4, runs `run` on the padded batch and crops the result back: what the networks'
+/// size rule needs, done as the original package does it.
+pub(crate) fn run_padded(
+    ctx: &GpuContext,
+    views: &[f32],
+    n: usize,
+    (h, w): (usize, usize),
+    run: impl FnOnce(&mut Batch, &Tensor) -> Result<Tensor>,
+) -> Result<Vec<f32>> {
+    if views.len() != n * 3 * h * w || n == 0 {
+        return Err(StyleError::Input(format!(
+            "{} values are not {n} RGB views of {h}×{w}",
+            views.len()
+        )));
+    }
+    let (padded, hp, wp) = super::pad_to_multiple(views, 3 * n, h, w, 4)?;
+    let x = Tensor::from_f32(ctx, &[n, 3, hp, wp], &padded)?;
+    let mut b = Batch::new(ctx);
+    let y = run(&mut b, &x)?;
+    b.submit()?;
+    Ok(super::crop(&y.to_f32_vec(ctx)?, 3 * n, (hp, wp), (h, w)))
+}
+
+/// The batch size of a valid network input `[N, 3, H, W]` (H and W multiples of 4, at least 8).
+pub(crate) fn check_content(content: &Tensor, what: &str) -> Result<usize> {
+    match content.shape() {
+        &[n, 3, h, w] if n > 0 && h >= 8 && w >= 8 && h % 4 == 0 && w % 4 == 0 => Ok(n),
+        s => Err(StyleError::Input(format!(
+            "the {what} takes [N, 3, H, W] images with H and W multiples of 4 and at least 8 (pad \
+             with `pad_to_multiple` first), got {s:?}"
+        ))),
+    }
+}
