@@ -479,6 +479,10 @@ enum Padded {
     Tiled3x3,
     /// Any kernel, stride and groups: 16 channels of a group × 8 pixels per invocation.
     Blocked,
+    /// 9×9, stride 1, at least 3 output channels per group (the style networks' image convs): 8
+    /// channels × 16 pixels, or 4 × 32 for at most 4 channels, per invocation, the input row window
+    /// reused for all kernel columns.
+    Row9,
     /// At most two output channels per group (depthwise included): one channel × 8 pixels.
     PerChannel,
 }
@@ -490,6 +494,8 @@ impl Padded {
         } else if s.cout / o.groups <= 2 {
             // Blocks of 16 channels would be mostly zeros.
             Padded::PerChannel
+        } else if s.kh == 9 && s.kw == 9 && o.stride == (1, 1) {
+            Padded::Row9
         } else {
             Padded::Blocked
         }
@@ -507,9 +513,18 @@ struct Geometry {
     items: usize,
 }
 
+/// (output channels, pixels) per invocation of the 9×9 row kernel for `cout_g` channels.
+fn row9_block(cout_g: usize) -> (usize, usize) {
+    if cout_g <= 4 { (4, 32) } else { (8, 16) }
+}
+
 impl Geometry {
     fn new(kind: Padded, s: &Shape, o: &Conv2dOptions) -> Self {
-        let xb = s.wo.div_ceil(TILE_P);
+        let pixels = match kind {
+            Padded::Row9 => row9_block(s.cout / o.groups).1,
+            _ => TILE_P,
+        };
+        let xb = s.wo.div_ceil(pixels);
         let p = o.padding;
         match kind {
             Padded::Tiled3x3 => {
@@ -523,9 +538,9 @@ impl Geometry {
                     items: rows_b * xb,
                 }
             }
-            Padded::Blocked | Padded::PerChannel => Self {
+            Padded::Blocked | Padded::Row9 | Padded::PerChannel => Self {
                 hp: s.h + p.top + p.bottom,
-                wp: (s.w + p.left + p.right).max((xb * TILE_P - 1) * o.stride.1 + s.kw),
+                wp: (s.w + p.left + p.right).max((xb * pixels - 1) * o.stride.1 + s.kw),
                 xb,
                 items: s.ho * xb,
             },
@@ -556,6 +571,7 @@ fn conv_padded(
     let m = match kind {
         Padded::Tiled3x3 => TILE_M,
         Padded::Blocked => BLOCKED_M,
+        Padded::Row9 => row9_block(cout_g).0,
         Padded::PerChannel => 1,
     };
     let ncob = cout_g.div_ceil(m);
@@ -576,6 +592,14 @@ fn conv_padded(
     let conv = match kind {
         Padded::Tiled3x3 => ctx.kernel("nn/conv2d_3x3.wgsl", "conv3x3", &[])?,
         Padded::Blocked => ctx.kernel("nn/conv2d_blocked.wgsl", "conv_blocked", &[])?,
+        Padded::Row9 => {
+            let entry = if row9_block(cout_g).0 == 4 {
+                "conv_row9_m4"
+            } else {
+                "conv_row9_m8"
+            };
+            ctx.kernel("nn/conv2d_row9.wgsl", entry, &[])?
+        }
         Padded::PerChannel => ctx.kernel("nn/conv2d_dw.wgsl", "conv_dw", &[])?,
     };
     let placeholder = ctx.placeholder();
@@ -605,7 +629,7 @@ fn conv_padded(
                     .u(act),
                 work_groups(nc, geo.items, nblk),
             ),
-            Padded::Blocked => (
+            Padded::Blocked | Padded::Row9 => (
                 Params::new()
                     .u(s.cin)
                     .u(cin_g)
@@ -844,6 +868,23 @@ mod tests {
                 Conv2dOptions::new(1, 4).with_mode(r),
             ),
             case([1, 4, 7, 6], 6, (5, 3), true, z.with_groups(2)),
+            // The style networks' 9×9 image convs (the row kernel: 8 and 4 channels per invocation),
+            // rows spanning several pixel blocks.
+            case(
+                [2, 3, 11, 70],
+                8,
+                (9, 9),
+                true,
+                Conv2dOptions::new(1, 4).with_mode(r),
+            ),
+            case(
+                [1, 8, 9, 45],
+                3,
+                (9, 9),
+                false,
+                Conv2dOptions::new(1, 4).with_mode(r),
+            ),
+            case([1, 6, 10, 37], 7, (3, 3), true, Conv2dOptions::new(2, 1)),
             case(
                 [1, 6, 10, 9],
                 20,

@@ -5,7 +5,6 @@ use stylos_gpu::{Batch, GpuContext, Tensor};
 use stylos_nn::Activation;
 use stylos_nn::conv2d::{Conv2dOptions, Padding, conv2d};
 use stylos_nn::elementwise::add;
-use stylos_nn::instance_norm::instance_norm_stats;
 use stylos_nn::linear::{LinearOptions, linear};
 use stylos_nn::weights::WeightFile;
 
@@ -150,8 +149,14 @@ impl StylePredictor {
         }
         x = conv2d(b, &x, &self.head.w, Some(&self.head.b), &pointwise(relu6))?;
         keep("head_relu6", &x);
-        let n = x.shape()[0];
-        let pooled = instance_norm_stats(b, &x, false)?.mean;
+        // Global average pooling as a product with 1/(h·w): one small GEMM instead of a reduction
+        // workgroup per channel.
+        let &[n, c, h, w] = x.shape() else {
+            unreachable!("conv2d returns NCHW")
+        };
+        let planes = x.reshape(&[n * c, h * w])?;
+        let average = Tensor::from_f32(b.ctx(), &[1, h * w], &vec![1.0 / (h * w) as f32; h * w])?;
+        let pooled = linear(b, &planes, &average, LinearOptions::default())?.reshape(&[n, c])?;
         keep("pooled", &pooled);
         let v = linear(b, &pooled, &self.bottleneck, LinearOptions::default())?;
         Ok(v.reshape(&[n, EMBEDDING_DIM])?)
