@@ -91,9 +91,10 @@ fn raster_row(ctx: &GpuContext, n: usize, w: u32, h: u32, runs: usize) -> Raster
     let (mut total, mut project, mut sort, mut rast) = (vec![], vec![], vec![], vec![]);
     for _ in 0..runs {
         ctx.take_timings();
+        // Recording (buffer allocation included) counts: it is part of every frame.
+        let t = Instant::now();
         let mut b = Batch::new(ctx);
         raster.record(&mut b, &splats, &cam, [0.0; 3]).unwrap();
-        let t = Instant::now();
         b.submit().unwrap();
         ctx.wait_idle().unwrap();
         total.push(t.elapsed().as_secs_f64() * 1e3);
