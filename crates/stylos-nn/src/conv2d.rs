@@ -135,6 +135,8 @@ impl Conv2dOptions {
 pub enum ConvPath {
     /// The fastest kernel that handles the case.
     Auto,
+    /// As `Auto` but never a subgroup variant (the kernels for adapters without subgroups).
+    Portable,
     /// Always the direct one-output-per-invocation kernel.
     General,
 }
@@ -257,9 +259,9 @@ fn conv2d_impl(
     if s.n == 0 {
         return Ok(out);
     }
-    let done = path == ConvPath::Auto
+    let done = path != ConvPath::General
         && (conv_pointwise(b, x, weight, bias, o, &s, &out)?
-            || conv_padded(b, x, weight, bias, o, &s, &out, chunk_limit)?);
+            || conv_padded(b, x, weight, bias, o, &s, &out, chunk_limit, path)?);
     if !done {
         conv_general(b, x, weight, bias, o, &s, &out)?;
     }
@@ -560,10 +562,20 @@ fn conv_padded(
     s: &Shape,
     out: &Tensor,
     chunk_limit: u64,
+    path: ConvPath,
 ) -> Result<bool> {
     let ctx = b.ctx();
     let kind = Padded::pick(s, o);
     let geo = Geometry::new(kind, s, o);
+    // Subgroup variants share weights by broadcast, so every subgroup must work on one channel block:
+    // conv_work gives each block min(items, 64) consecutive lanes. Only CPU adapters gain from it
+    // (GPUs load uniform weights once per subgroup anyway).
+    let caps = &ctx.caps;
+    let subgroup = path == ConvPath::Auto
+        && caps.subgroups
+        && caps.subgroup_min_size >= 8
+        && ctx.adapter_info.device_type == wgpu::DeviceType::Cpu
+        && geo.items.min(TILE_WG).is_multiple_of(8);
     let (cin_g, cout_g) = (s.cin / o.groups, s.cout / o.groups);
     let taps = s.kh * s.kw;
     let per_image = (s.cin * geo.hp * geo.wp * 4) as u64;
@@ -590,15 +602,22 @@ fn conv_padded(
     };
 
     let conv = match kind {
+        Padded::Tiled3x3 if subgroup => {
+            ctx.kernel("nn/conv2d_3x3_subgroup.wgsl", "conv3x3_subgroup", &[])?
+        }
         Padded::Tiled3x3 => ctx.kernel("nn/conv2d_3x3.wgsl", "conv3x3", &[])?,
         Padded::Blocked => ctx.kernel("nn/conv2d_blocked.wgsl", "conv_blocked", &[])?,
         Padded::Row9 => {
-            let entry = if row9_block(cout_g).0 == 4 {
-                "conv_row9_m4"
+            let m = row9_block(cout_g).0;
+            let (file, entry) = if subgroup {
+                (
+                    "nn/conv2d_row9_subgroup.wgsl",
+                    format!("conv_row9_m{m}_subgroup"),
+                )
             } else {
-                "conv_row9_m8"
+                ("nn/conv2d_row9.wgsl", format!("conv_row9_m{m}"))
             };
-            ctx.kernel("nn/conv2d_row9.wgsl", entry, &[])?
+            ctx.kernel(file, &entry, &[])?
         }
         Padded::PerChannel => ctx.kernel("nn/conv2d_dw.wgsl", "conv_dw", &[])?,
     };
@@ -828,6 +847,8 @@ mod tests {
                 },
             ),
             case([1, 16, 24, 19], 16, (3, 3), true, r),
+            // Enough work items for whole subgroups per channel block (the subgroup variant).
+            case([2, 16, 40, 64], 24, (3, 3), true, r),
             // Fewer items than a workgroup: one workgroup takes several channel blocks.
             case([2, 5, 3, 5], 40, (3, 3), true, z),
         ]
@@ -885,6 +906,20 @@ mod tests {
                 Conv2dOptions::new(1, 4).with_mode(r),
             ),
             case([1, 6, 10, 37], 7, (3, 3), true, Conv2dOptions::new(2, 1)),
+            case(
+                [1, 3, 40, 50],
+                32,
+                (9, 9),
+                true,
+                Conv2dOptions::new(1, 4).with_mode(r),
+            ),
+            case(
+                [1, 8, 24, 70],
+                3,
+                (9, 9),
+                false,
+                Conv2dOptions::new(1, 4).with_mode(r),
+            ),
             case(
                 [1, 6, 10, 9],
                 20,
@@ -962,11 +997,13 @@ mod tests {
     #[test]
     fn conv3x3_tiled_matches_the_cpu_reference() {
         run(&conv3x3_cases(), ConvPath::Auto, None, 1);
+        run(&conv3x3_cases(), ConvPath::Portable, None, 6);
     }
 
     #[test]
     fn conv_blocked_and_per_channel_match_the_cpu_reference() {
         run(&other_cases(), ConvPath::Auto, None, 2);
+        run(&other_cases(), ConvPath::Portable, None, 5);
     }
 
     #[test]
