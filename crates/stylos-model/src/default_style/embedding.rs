@@ -74,7 +74,7 @@ impl StyleMix {
     /// `(style, weight)` pairs, normalised to sum 1 (as the original package does). Negative, non-finite
     /// or all-zero weights and styles past 25 are errors.
     pub fn from_weights(pairs: &[(usize, f32)]) -> Result<Self> {
-        let mut w = vec![0.0f32; BUILTIN_STYLES];
+        let mut w = [0.0f32; BUILTIN_STYLES];
         for &(i, v) in pairs {
             if i >= BUILTIN_STYLES {
                 return Err(StyleError::Input(format!(
@@ -176,11 +176,10 @@ impl StyleCache {
         key: u64,
         make: impl FnOnce() -> Result<StyleEmbedding>,
     ) -> Result<&StyleEmbedding> {
-        if !self.entries.contains_key(&key) {
-            let e = make()?;
-            self.entries.insert(key, e);
-        }
-        Ok(&self.entries[&key])
+        Ok(match self.entries.entry(key) {
+            std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
+            std::collections::hash_map::Entry::Vacant(v) => v.insert(make()?),
+        })
     }
 
     pub fn len(&self) -> usize {
