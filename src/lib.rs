@@ -10,4 +10,5 @@
 pub use stylos_gpu as gpu;
 pub use stylos_model as model;
 pub use stylos_nn as nn;
+pub use stylos_scene as scene;
 pub use stylos_splat as splat;

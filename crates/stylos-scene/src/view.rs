@@ -76,7 +76,8 @@ impl ContentView {
     pub fn unproject(&self, x: u32, y: u32) -> Option<[f32; 3]> {
         let cam = self.camera.as_ref()?;
         let z = *self.depth.as_ref()?.get((y * self.width() + x) as usize)?;
-        if !(z > 0.0) {
+        // NaN counts as no surface.
+        if z.is_nan() || z <= 0.0 {
             return None;
         }
         let k = cam.intrinsics;
