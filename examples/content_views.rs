@@ -7,6 +7,8 @@ use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 use stylos::gpu::{GpuContext, GpuOptions};
+use stylos::scene::gltf_scene;
+use stylos::scene::mesh_views::{MeshRenderer, MeshViewOptions};
 use stylos::scene::placement::{ViewSpec, ring};
 use stylos::scene::splat_views::{SplatViewOptions, render};
 use stylos::scene::{photos, rgbd};
@@ -44,6 +46,37 @@ fn main() -> Result<()> {
         }
         println!("wrote {} photos to {}", views.len(), output.display());
         return Ok(());
+    } else if source
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("gltf") || e.eq_ignore_ascii_case("glb"))
+    {
+        let scene = gltf_scene::load(source)?;
+        let ctx = GpuContext::new(&GpuOptions::default())?;
+        let cameras = if scene.cameras.is_empty() {
+            let pts: Vec<[f32; 3]> = scene.positions().collect();
+            let bounds =
+                SceneBounds::of_points(&pts, 0.0).context("the scene has no finite points")?;
+            let spec = ViewSpec {
+                width: size,
+                height: size,
+                fov_y: 50f32.to_radians(),
+                // glTF's up is +y.
+                up: [0.0, 1.0, 0.0],
+            };
+            ring(&bounds, n as usize, &spec, 20f32.to_radians())?
+        } else {
+            scene
+                .cameras
+                .iter()
+                .take(n as usize)
+                .map(|c| c.to_camera(size, size))
+                .collect::<Result<Vec<_>, _>>()?
+        };
+        let renderer = MeshRenderer::new(&ctx, &scene)?;
+        cameras
+            .iter()
+            .map(|c| renderer.render(&ctx, c, &MeshViewOptions::default()))
+            .collect::<Result<Vec<_>, _>>()?
     } else {
         let scene = read_ply(source)?;
         let ctx = GpuContext::new(&GpuOptions::default())?;

@@ -9,6 +9,8 @@
 //!   lists as JSON.
 pub mod cameras;
 mod error;
+pub mod gltf_scene;
+pub mod mesh_views;
 pub mod photos;
 pub mod placement;
 pub mod rgbd;
