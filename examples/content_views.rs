@@ -11,7 +11,7 @@ use stylos::scene::gltf_scene;
 use stylos::scene::mesh_views::{MeshRenderer, MeshViewOptions};
 use stylos::scene::placement::{ViewSpec, ring};
 use stylos::scene::splat_views::{SplatViewOptions, render};
-use stylos::scene::{photos, rgbd};
+use stylos::scene::{ContentView, Rgb8, photos, rgbd};
 use stylos::splat::bounds::SceneBounds;
 use stylos::splat::camera::OPENCV_UP;
 use stylos::splat::ply::read_ply;
@@ -93,10 +93,50 @@ fn main() -> Result<()> {
         render(&ctx, &gpu, &cameras, &SplatViewOptions::default())?
     };
     rgbd::write(output, &views)?;
+    let preview = output.join("preview.png");
+    rgbd::write_rgb(&preview, &preview_sheet(&views)?)?;
     println!(
-        "wrote {} content views to {}",
+        "wrote {} content views to {} (and {}: RGB above, depth below)",
         views.len(),
-        output.display()
+        output.display(),
+        preview.display()
     );
     Ok(())
+}
+
+/// The views side by side, their depth maps below (near light, far dark; no surface white).
+fn preview_sheet(views: &[ContentView]) -> Result<Rgb8> {
+    let (w, h) = (views[0].width() as usize, views[0].height() as usize);
+    let gap = 4;
+    let sw = views.len() * (w + gap) - gap;
+    let sh = 2 * h + gap;
+    let mut data = vec![255u8; sw * sh * 3];
+    let depths: Vec<f32> = views
+        .iter()
+        .flat_map(|v| v.depth.iter().flatten().copied())
+        .filter(|&d| d > 0.0)
+        .collect();
+    let lo = depths.iter().copied().fold(f32::MAX, f32::min);
+    let hi = depths
+        .iter()
+        .copied()
+        .fold(f32::MIN, f32::max)
+        .max(lo + 1e-6);
+    for (k, v) in views.iter().enumerate() {
+        if (v.width() as usize, v.height() as usize) != (w, h) {
+            bail!("views of different sizes");
+        }
+        for y in 0..h {
+            for x in 0..w {
+                let i = y * w + x;
+                let o = |row: usize| 3 * ((row + y) * sw + k * (w + gap) + x);
+                data[o(0)..o(0) + 3].copy_from_slice(&v.rgb.data[3 * i..3 * i + 3]);
+                if let Some(d) = v.depth.as_ref().map(|d| d[i]).filter(|&d| d > 0.0) {
+                    let g = (255.0 * (1.0 - 0.85 * (d - lo) / (hi - lo))) as u8;
+                    data[o(h + gap)..o(h + gap) + 3].copy_from_slice(&[g, g, g]);
+                }
+            }
+        }
+    }
+    Ok(Rgb8::new(sw as u32, sh as u32, data)?)
 }

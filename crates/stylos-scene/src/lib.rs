@@ -8,6 +8,7 @@
 //! * [`placement`]: cameras around a scene's bounds (a ring or a sphere), and [`cameras`]: camera
 //!   lists as JSON.
 pub mod cameras;
+pub mod default_assets;
 mod error;
 pub mod gltf_scene;
 pub mod mesh_views;
