@@ -329,7 +329,7 @@ struct Bin {
 
 impl Bin {
     fn view(&mut self, bytes: &[u8], target: Option<u32>) -> usize {
-        while self.data.len() % 4 != 0 {
+        while !self.data.len().is_multiple_of(4) {
             self.data.push(0);
         }
         let mut v = json!({"buffer": 0, "byteOffset": self.data.len(), "byteLength": bytes.len()});
@@ -491,7 +491,7 @@ pub fn scene_glb() -> Vec<u8> {
     let tex_json: Vec<Value> = (0..textures.len())
         .map(|i| json!({"sampler": 0, "source": i}))
         .collect();
-    while bin.data.len() % 4 != 0 {
+    while !bin.data.len().is_multiple_of(4) {
         bin.data.push(0);
     }
     let doc = json!({
@@ -510,7 +510,7 @@ pub fn scene_glb() -> Vec<u8> {
         "buffers": [{"byteLength": bin.data.len()}],
     });
     let mut text = doc.to_string().into_bytes();
-    while text.len() % 4 != 0 {
+    while !text.len().is_multiple_of(4) {
         text.push(b' ');
     }
     let total = 12 + 8 + text.len() + 8 + bin.data.len();

@@ -164,6 +164,17 @@ fn third_party_models_render_with_plausible_depth() {
     eprintln!("{seen} external glTF models rendered");
 }
 
+#[test]
+fn the_default_scene_renders_with_plausible_depth() {
+    let ctx = GpuContext::new(&GpuOptions::default()).unwrap();
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../assets/scenes/still_life.glb"
+    );
+    let scene = load(Path::new(path)).unwrap();
+    check_renders(&ctx, &scene, "still_life.glb");
+}
+
 /// A unit cube as a .gltf with its buffer in a data: URI, optionally edited as JSON text.
 fn cube_gltf(edit: &dyn Fn(&mut serde_json::Value)) -> String {
     let p: [[f32; 3]; 8] = [
