@@ -134,6 +134,47 @@ mod tests {
         assert!((90..=110).contains(&mid), "{mid}");
     }
 
+    /// A JPEG with an EXIF APP1 segment whose orientation tag is `orientation`.
+    fn jpeg_with_orientation(img: &Rgb8, orientation: u16) -> Vec<u8> {
+        let rgb = image::RgbImage::from_raw(img.width, img.height, img.data.clone()).unwrap();
+        let mut jpeg = Vec::new();
+        rgb.write_to(&mut std::io::Cursor::new(&mut jpeg), image::ImageFormat::Jpeg)
+            .unwrap();
+        // TIFF header (little endian), one IFD entry: 0x0112 Orientation, SHORT, count 1.
+        let mut tiff = b"II*\0".to_vec();
+        tiff.extend(8u32.to_le_bytes());
+        tiff.extend(1u16.to_le_bytes());
+        tiff.extend(0x0112u16.to_le_bytes());
+        tiff.extend(3u16.to_le_bytes());
+        tiff.extend(1u32.to_le_bytes());
+        tiff.extend(orientation.to_le_bytes());
+        tiff.extend([0, 0]);
+        tiff.extend(0u32.to_le_bytes());
+        let mut app1 = b"Exif\0\0".to_vec();
+        app1.extend(tiff);
+        let mut out = jpeg[..2].to_vec();
+        out.extend([0xFF, 0xE1]);
+        out.extend(((app1.len() + 2) as u16).to_be_bytes());
+        out.extend(app1);
+        out.extend(&jpeg[2..]);
+        out
+    }
+
+    #[test]
+    fn exif_orientation_is_applied() {
+        let dir = std::env::temp_dir().join(format!("stylos-exif-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("rotated.jpg");
+        // Orientation 6: the stored image is shown rotated 90° clockwise, so 40×30 reads as 30×40.
+        std::fs::write(&path, jpeg_with_orientation(&gradient(40, 30), 6)).unwrap();
+        let img = load(&path).unwrap();
+        assert_eq!((img.width, img.height), (30, 40));
+        std::fs::write(&path, jpeg_with_orientation(&gradient(40, 30), 1)).unwrap();
+        let img = load(&path).unwrap();
+        assert_eq!((img.width, img.height), (40, 30));
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
     #[test]
     fn folders_list_photos_and_refuse_empty_or_bad_ones() {
         let dir = std::env::temp_dir().join(format!("stylos-photos-{}", std::process::id()));
