@@ -5,7 +5,14 @@
 //! - [`gpu`]: device acquisition, tensors, the WGSL kernel registry, batched dispatch, profiling;
 //! - [`nn`]: the neural-network ops (GEMM, attention, norms, convolutions, resizes, ...), each with a
 //!   plain-Rust CPU reference;
-//! - [`splat`]: Gaussian scenes, PLY, voxel fusion and the tile rasterizer.
+//! - [`splat`]: Gaussian scenes, PLY, voxel fusion and the tile rasterizer;
+//! - [`model`]: the networks (the embedded default style networks);
+//! - [`scene`]: content sources (glTF and splat scenes, RGB-D folders, photo folders) as content
+//!   views;
+//!
+//! and adds [`pipeline`]: the default stylizer, content views + a style → a stylized Gaussian scene.
+
+pub mod pipeline;
 
 pub use stylos_gpu as gpu;
 pub use stylos_model as model;

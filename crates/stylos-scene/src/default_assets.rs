@@ -373,7 +373,7 @@ impl Bin {
     }
 }
 
-/// The default scene as GLB bytes. The room's floor is y = 0, up is +y, about 4 m across; six
+/// The default scene as GLB bytes. The room's floor is y = 0, up is +y, about 4 m across; eight
 /// cameras look at it from the open side.
 pub fn scene_glb() -> Vec<u8> {
     let textures: [(&str, Vec<u8>); 6] = [
@@ -459,11 +459,11 @@ pub fn scene_glb() -> Vec<u8> {
             "indices": idx, "material": tex}]}));
         nodes.push(json!({"name": name, "mesh": meshes.len() - 1}));
     }
-    // Six cameras on an arc over the room's open corner, looking at its centre (glTF cameras look
+    // Eight cameras on an arc over the room's open corner, looking at its centre (glTF cameras look
     // down their −z axis, y up; node matrices are column-major).
     let target = [0.0f32, 0.5, 0.0];
-    for k in 0..6 {
-        let a = (8.0 + 74.0 * k as f32 / 5.0).to_radians();
+    for k in 0..8 {
+        let a = (6.0 + 78.0 * k as f32 / 7.0).to_radians();
         let el = 28f32.to_radians();
         let eye = [
             4.6 * el.cos() * a.sin(),

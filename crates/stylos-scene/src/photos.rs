@@ -138,8 +138,11 @@ mod tests {
     fn jpeg_with_orientation(img: &Rgb8, orientation: u16) -> Vec<u8> {
         let rgb = image::RgbImage::from_raw(img.width, img.height, img.data.clone()).unwrap();
         let mut jpeg = Vec::new();
-        rgb.write_to(&mut std::io::Cursor::new(&mut jpeg), image::ImageFormat::Jpeg)
-            .unwrap();
+        rgb.write_to(
+            &mut std::io::Cursor::new(&mut jpeg),
+            image::ImageFormat::Jpeg,
+        )
+        .unwrap();
         // TIFF header (little endian), one IFD entry: 0x0112 Orientation, SHORT, count 1.
         let mut tiff = b"II*\0".to_vec();
         tiff.extend(8u32.to_le_bytes());

@@ -51,7 +51,7 @@ fn the_generator_reproduces_the_committed_assets() {
 fn overlapping_views_of_the_default_scene_reproject_within_a_pixel() {
     let ctx = GpuContext::new(&GpuOptions::default()).unwrap();
     let scene = load(&assets().join("scenes").join(SCENE_NAME)).unwrap();
-    assert_eq!(scene.cameras.len(), 6);
+    assert_eq!(scene.cameras.len(), 8);
     let size = 96;
     let renderer = MeshRenderer::new(&ctx, &scene).unwrap();
     let views: Vec<_> = scene.cameras[..2]

@@ -1,0 +1,333 @@
+//! `render`: content + style → stylized 3D Gaussians → files.
+//!
+//! With no arguments it stylizes the embedded default scene with a built-in style and writes to
+//! `stylos-out/`. See the README for every flag and output.
+mod orbit;
+mod outputs;
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use clap::Parser;
+use indicatif::{ProgressBar, ProgressStyle};
+use stylos::gpu::{GpuContext, GpuOptions};
+use stylos::model::default_style::{
+    MultiStyle26, RgbImage, StyleMix, StylePredictor, StyleTransformer,
+};
+use stylos::pipeline::{Norm, Style, stylize};
+use stylos::scene::gltf_scene::{MeshScene, load_bytes};
+use stylos::scene::mesh_views::{MeshRenderer, MeshViewOptions};
+use stylos::scene::placement::{ViewSpec, ring};
+use stylos::scene::splat_views::{SplatViewOptions, render as render_splats};
+use stylos::scene::{ContentView, rgbd};
+use stylos::splat::bounds::SceneBounds;
+use stylos::splat::camera::{Camera, OPENCV_UP};
+use stylos::splat::ply::read_ply;
+use stylos::splat::scene::GpuGaussians;
+
+/// The default scene, embedded so that `render` works from anywhere.
+const DEFAULT_SCENE: &[u8] = include_bytes!("../../../assets/scenes/still_life.glb");
+/// The built-in style used when none is given.
+const DEFAULT_BUILTIN_STYLE: usize = 7;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "render",
+    about = "Stylize a 3D scene: content + style → stylized 3D Gaussians → files"
+)]
+struct Args {
+    /// Content: a glTF scene (.gltf/.glb), a 3DGS .ply or an RGB-D folder. Default: the shipped scene.
+    #[arg(long)]
+    content: Option<PathBuf>,
+    /// Content views to stylize.
+    #[arg(long, default_value_t = 8)]
+    views: usize,
+    /// Size of the content views and renders, WxH (multiples of 4).
+    #[arg(long, default_value = "256x256")]
+    size: String,
+    /// Style image (PNG or JPEG), applied by the arbitrary-style network.
+    #[arg(long, conflicts_with = "builtin_style")]
+    style: Option<PathBuf>,
+    /// One of the 26 built-in styles (0..=25).
+    #[arg(long)]
+    builtin_style: Option<usize>,
+    /// A second style to blend with: an image path, or a built-in style number.
+    #[arg(long)]
+    blend: Option<String>,
+    /// Blend factor toward --blend (0 = the style, 1 = the blend style).
+    #[arg(long, default_value_t = 0.5)]
+    mix: f32,
+    /// Style strength for image styles (1 = full style, 0 = the content's own look).
+    #[arg(long, default_value_t = 1.0)]
+    strength: f32,
+    /// Instance-norm statistics: image (per view), scene (all views) or voxel (each 3D point once).
+    #[arg(long, default_value = "voxel")]
+    norm: Norm,
+    /// Fusion voxel size in scene units (default: twice the median pixel footprint).
+    #[arg(long)]
+    voxel_size: Option<f32>,
+    /// Frames of the orbit render.
+    #[arg(long, default_value_t = 36)]
+    frames: usize,
+    /// Output folder (must not exist unless --overwrite).
+    #[arg(long, default_value = "stylos-out")]
+    out: PathBuf,
+    /// Replace an existing output folder.
+    #[arg(long)]
+    overwrite: bool,
+}
+
+fn main() {
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
+    if let Err(e) = run(Args::parse()) {
+        eprintln!("error: {}", format!("{e:#}").replace('\n', " "));
+        std::process::exit(1);
+    }
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32)> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .context("--size must be WxH, for example 256x256")?;
+    let (w, h): (u32, u32) = (
+        w.trim().parse().context("--size: width is not a number")?,
+        h.trim().parse().context("--size: height is not a number")?,
+    );
+    if w < 32 || h < 32 || !w.is_multiple_of(4) || !h.is_multiple_of(4) || w > 4096 || h > 4096 {
+        bail!("--size {w}x{h}: sides must be multiples of 4 between 32 and 4096");
+    }
+    Ok((w, h))
+}
+
+/// A progress spinner for one stage; finished with its time.
+fn stage(name: &str) -> (ProgressBar, Instant) {
+    let bar = ProgressBar::new_spinner();
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} {msg} {elapsed}").expect("valid template"),
+    );
+    bar.set_message(name.to_string());
+    bar.enable_steady_tick(std::time::Duration::from_millis(120));
+    (bar, Instant::now())
+}
+
+fn finish(bar: ProgressBar, t: Instant, timings: &mut Vec<(String, f64)>, name: &str) {
+    let ms = t.elapsed().as_secs_f64() * 1e3;
+    bar.finish_and_clear();
+    eprintln!("{name:<22} {:>9.1} ms", ms);
+    timings.push((name.to_string(), ms));
+}
+
+fn run(args: Args) -> Result<()> {
+    let (w, h) = parse_size(&args.size)?;
+    if args.views == 0 || args.views > 64 {
+        bail!("--views {}: between 1 and 64", args.views);
+    }
+    if !(0.0..=1.0).contains(&args.mix) || !(0.0..=1.0).contains(&args.strength) {
+        bail!("--mix and --strength must be between 0 and 1");
+    }
+    let out = args.out.clone();
+    if out.exists() && !args.overwrite {
+        bail!(
+            "{} already exists (use --overwrite to replace it, or another --out)",
+            out.display()
+        );
+    }
+    let partial = out.with_extension("partial");
+    if partial.exists() {
+        std::fs::remove_dir_all(&partial)
+            .with_context(|| format!("removing {}", partial.display()))?;
+    }
+    std::fs::create_dir_all(&partial)
+        .with_context(|| format!("cannot create {}", partial.display()))?;
+    let result = produce(&args, (w, h), &partial);
+    if result.is_err() {
+        std::fs::remove_dir_all(&partial).ok();
+        return result;
+    }
+    if out.exists() {
+        std::fs::remove_dir_all(&out).with_context(|| format!("replacing {}", out.display()))?;
+    }
+    std::fs::rename(&partial, &out)
+        .with_context(|| format!("moving the results to {}", out.display()))?;
+    eprintln!("wrote {}", out.display());
+    Ok(())
+}
+
+/// The content as views and whether its world's up is +y (glTF) or −y (3DGS).
+fn content_views(
+    ctx: &GpuContext,
+    args: &Args,
+    (w, h): (u32, u32),
+) -> Result<(Vec<ContentView>, [f32; 3])> {
+    let mesh_views = |scene: MeshScene| -> Result<Vec<ContentView>> {
+        let cameras: Vec<Camera> = if scene.cameras.len() >= args.views {
+            scene.cameras[..args.views]
+                .iter()
+                .map(|c| c.to_camera(w, h))
+                .collect::<Result<_, _>>()?
+        } else {
+            let pts: Vec<[f32; 3]> = scene.positions().collect();
+            let b = SceneBounds::of_points(&pts, 0.0).context("the scene has no finite points")?;
+            ring(
+                &b,
+                args.views,
+                &spec(w, h, [0.0, 1.0, 0.0]),
+                25f32.to_radians(),
+            )?
+        };
+        let r = MeshRenderer::new(ctx, &scene)?;
+        Ok(cameras
+            .iter()
+            .map(|c| r.render(ctx, c, &MeshViewOptions::default()))
+            .collect::<Result<_, _>>()?)
+    };
+    let Some(path) = &args.content else {
+        let scene = load_bytes(
+            Path::new("embedded still_life.glb"),
+            DEFAULT_SCENE,
+            Path::new("."),
+        )?;
+        return Ok((mesh_views(scene)?, [0.0, 1.0, 0.0]));
+    };
+    if !path.exists() {
+        bail!("{}: no such file or folder", path.display());
+    }
+    if path.is_dir() {
+        let views = rgbd::read(path)?;
+        return Ok((views, OPENCV_UP));
+    }
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    match ext.as_str() {
+        "gltf" | "glb" => Ok((
+            mesh_views(stylos::scene::gltf_scene::load(path)?)?,
+            [0.0, 1.0, 0.0],
+        )),
+        "ply" => {
+            let scene = read_ply(path)?;
+            let b = SceneBounds::of_scene(&scene).context("the scene has no finite points")?;
+            let cams = ring(&b, args.views, &spec(w, h, OPENCV_UP), 20f32.to_radians())?;
+            let gpu = GpuGaussians::upload(ctx, &scene)?;
+            Ok((
+                render_splats(ctx, &gpu, &cams, &SplatViewOptions::default())?,
+                OPENCV_UP,
+            ))
+        }
+        _ => bail!(
+            "{}: unknown content type (use .gltf, .glb, .ply or an RGB-D folder)",
+            path.display()
+        ),
+    }
+}
+
+fn spec(width: u32, height: u32, up: [f32; 3]) -> ViewSpec {
+    ViewSpec {
+        width,
+        height,
+        fov_y: 45f32.to_radians(),
+        up,
+    }
+}
+
+fn produce(args: &Args, size: (u32, u32), dir: &Path) -> Result<()> {
+    let mut timings = Vec::new();
+    let (bar, t) = stage("starting the GPU");
+    let ctx = GpuContext::new(&GpuOptions::default())?;
+    finish(bar, t, &mut timings, "GPU");
+    let (bar, t) = stage("content views");
+    let (views, up) = content_views(&ctx, args, size)?;
+    finish(bar, t, &mut timings, "content views");
+
+    let (bar, t) = stage("style");
+    let predictor;
+    let transformer;
+    let ms26;
+    let (style, style_image) = if let Some(path) = &args.style {
+        predictor = StylePredictor::embedded(&ctx)?;
+        transformer = StyleTransformer::embedded(&ctx)?;
+        let image = RgbImage::open(path)?;
+        let mut e = predictor.embed(&ctx, &image)?;
+        if let Some(other) = &args.blend {
+            let img = RgbImage::open(Path::new(other))
+                .with_context(|| "--blend with an image style takes an image path")?;
+            e = e.blend(&predictor.embed(&ctx, &img)?, args.mix)?;
+        }
+        if args.strength < 1.0 {
+            let first = &views[0].rgb;
+            let own = RgbImage::from_rgb(
+                first.width as usize,
+                first.height as usize,
+                first.data.clone(),
+            )?;
+            e = e.with_strength(&predictor.embed(&ctx, &own)?, args.strength)?;
+        }
+        (Style::Embedding(&transformer, e), Some(image))
+    } else {
+        ms26 = MultiStyle26::embedded(&ctx)?;
+        let k = args.builtin_style.unwrap_or(DEFAULT_BUILTIN_STYLE);
+        let mut mix = StyleMix::single(k)?;
+        if let Some(other) = &args.blend {
+            let j: usize = other
+                .parse()
+                .context("--blend with a built-in style takes a style number")?;
+            mix = mix.blend(&StyleMix::single(j)?, args.mix)?;
+        }
+        (Style::Builtin(&ms26, mix), None)
+    };
+    finish(bar, t, &mut timings, "style networks");
+
+    let (bar, t) = stage("stylizing and fusing");
+    let result = stylize(&ctx, &views, &style, args.norm, args.voxel_size)?;
+    finish(bar, t, &mut timings, "stylize + fusion");
+
+    let (bar, t) = stage("renders");
+    let gpu = GpuGaussians::upload(&ctx, &result.scene)?;
+    let content_cams: Vec<Camera> = views.iter().filter_map(|v| v.camera).collect();
+    let at_content = render_splats(&ctx, &gpu, &content_cams, &SplatViewOptions::default())?;
+    let orbit_cams = orbit::cameras(&result.scene, &content_cams, args.frames, size, up)?;
+    let frames = render_splats(&ctx, &gpu, &orbit_cams, &SplatViewOptions::default())?;
+    finish(bar, t, &mut timings, "renders");
+
+    let (bar, t) = stage("writing files");
+    stylos::splat::ply::write_ply(dir.join("scene.ply"), &result.scene)?;
+    rgbd::write(&dir.join("content"), &views)?;
+    outputs::write_frames(&dir.join("frames"), &frames)?;
+    outputs::write_gif(&dir.join("orbit.gif"), &frames)?;
+    outputs::write_sheet(
+        &dir.join("sheet.png"),
+        &views,
+        &result.views,
+        &at_content,
+        style_image.as_ref(),
+    )?;
+    finish(bar, t, &mut timings, "files");
+
+    let run = serde_json::json!({
+        "args": format!("{args:?}"),
+        "adapter": ctx.describe(),
+        "views": views.len(),
+        "size": [size.0, size.1],
+        "points": result.points,
+        "gaussians": result.scene.len(),
+        "voxel_size": result.voxel_size,
+        "norm": format!("{:?}", args.norm),
+        "frames": frames.len(),
+        "timings_ms": timings.iter().map(|(k, v)| (k.clone(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>(),
+    });
+    std::fs::write(dir.join("run.json"), serde_json::to_string_pretty(&run)?)?;
+    eprintln!(
+        "{} views of {}x{} → {} points → {} Gaussians (voxel {:.4}); {} orbit frames",
+        views.len(),
+        size.0,
+        size.1,
+        result.points,
+        result.scene.len(),
+        result.voxel_size,
+        frames.len()
+    );
+    Ok(())
+}

@@ -1,0 +1,161 @@
+//! The `render` command end to end at small sizes, and its one-line errors for bad input.
+use std::path::PathBuf;
+use std::process::Command;
+
+fn render() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_render"));
+    c.env("XDG_RUNTIME_DIR", std::env::temp_dir());
+    c
+}
+
+fn temp(name: &str) -> PathBuf {
+    let p = std::env::temp_dir().join(format!("stylos-cli-{name}-{}", std::process::id()));
+    std::fs::remove_dir_all(&p).ok();
+    p
+}
+
+#[test]
+fn the_default_run_writes_every_output_and_keeps_the_style_in_3d() {
+    let out = temp("default");
+    let status = render()
+        .args(["--views", "3", "--size", "64x64", "--frames", "4", "--out"])
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    for f in [
+        "scene.ply",
+        "sheet.png",
+        "orbit.gif",
+        "run.json",
+        "content/cameras.json",
+        "frames/0000.png",
+        "frames/0000.exr",
+    ] {
+        assert!(out.join(f).exists(), "{f} missing");
+    }
+    // The PLY loads back.
+    let scene = stylos::splat::ply::read_ply(out.join("scene.ply")).unwrap();
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    assert_eq!(run["gaussians"].as_u64().unwrap() as usize, scene.len());
+    assert!(scene.len() > 500, "only {} Gaussians", scene.len());
+    std::fs::remove_dir_all(&out).ok();
+}
+
+#[test]
+fn renders_from_content_cameras_keep_the_stylized_colours() {
+    use stylos::gpu::{GpuContext, GpuOptions};
+    use stylos::model::default_style::{MultiStyle26, StyleMix};
+    use stylos::pipeline::{Norm, Style, stylize};
+    use stylos::scene::gltf_scene::load;
+    use stylos::scene::mesh_views::{MeshRenderer, MeshViewOptions};
+    use stylos::scene::splat_views::{SplatViewOptions, render};
+    use stylos::splat::scene::GpuGaussians;
+
+    let ctx = GpuContext::new(&GpuOptions::default()).unwrap();
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../assets/scenes/still_life.glb"
+    );
+    let scene = load(std::path::Path::new(path)).unwrap();
+    let r = MeshRenderer::new(&ctx, &scene).unwrap();
+    let views: Vec<_> = scene.cameras[..3]
+        .iter()
+        .map(|c| {
+            r.render(
+                &ctx,
+                &c.to_camera(64, 64).unwrap(),
+                &MeshViewOptions::default(),
+            )
+            .unwrap()
+        })
+        .collect();
+    let ms = MultiStyle26::embedded(&ctx).unwrap();
+    let style = Style::Builtin(&ms, StyleMix::single(7).unwrap());
+    let out = stylize(&ctx, &views, &style, Norm::Voxel, None).unwrap();
+    let gpu = GpuGaussians::upload(&ctx, &out.scene).unwrap();
+    let cams: Vec<_> = views.iter().map(|v| v.camera.unwrap()).collect();
+    let renders = render(&ctx, &gpu, &cams, &SplatViewOptions::default()).unwrap();
+    let (mut diff, mut n) = (0.0f64, 0usize);
+    let mut content_diff = 0.0f64;
+    for ((v, s), r) in views.iter().zip(&out.views).zip(&renders) {
+        for i in 0..(64 * 64) {
+            if v.valid(i) && r.valid(i) {
+                for c in 0..3 {
+                    diff += (s.data[3 * i + c] as f64 - r.rgb.data[3 * i + c] as f64).abs();
+                    content_diff +=
+                        (v.rgb.data[3 * i + c] as f64 - r.rgb.data[3 * i + c] as f64).abs();
+                }
+                n += 3;
+            }
+        }
+    }
+    let (mad, mad_content) = (diff / n as f64 / 255.0, content_diff / n as f64 / 255.0);
+    eprintln!(
+        "renders vs stylized views: mean abs {mad:.3}; vs the unstylized content {mad_content:.3}"
+    );
+    assert!(
+        mad < 0.12,
+        "renders differ from the stylized views by {mad:.3} on average"
+    );
+    assert!(
+        mad < 0.6 * mad_content,
+        "renders are closer to the content ({mad_content:.3}) than to the style ({mad:.3})"
+    );
+}
+
+#[test]
+fn bad_arguments_are_one_line_errors() {
+    let dir = temp("bad");
+    std::fs::create_dir_all(&dir).unwrap();
+    let junk = dir.join("scene.obj");
+    std::fs::write(&junk, "x").unwrap();
+    let blocked = dir.join("file-not-folder");
+    std::fs::write(&blocked, "x").unwrap();
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (
+            vec![
+                "--content".into(),
+                dir.join("missing.glb").display().to_string(),
+            ],
+            "no such file",
+        ),
+        (
+            vec!["--content".into(), junk.display().to_string()],
+            "unknown content type",
+        ),
+        (vec!["--size".into(), "66x64".into()], "multiples of 4"),
+        (vec!["--size".into(), "big".into()], "WxH"),
+        (vec!["--views".into(), "0".into()], "--views 0"),
+        (
+            vec!["--out".into(), blocked.join("out").display().to_string()],
+            "cannot create",
+        ),
+        (
+            vec!["--builtin-style".into(), "26".into()],
+            "does not exist",
+        ),
+        (
+            vec!["--style".into(), junk.display().to_string()],
+            "not a readable image",
+        ),
+    ];
+    for (args, expected) in cases {
+        let out = render()
+            .args(&args)
+            .args(
+                ["--out".to_string(), dir.join("o").display().to_string()]
+                    .iter()
+                    .filter(|_| !args.contains(&"--out".to_string())),
+            )
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        let last = err.lines().last().unwrap_or("");
+        assert!(!out.status.success(), "{args:?}: succeeded");
+        assert!(last.contains(expected), "{args:?}: {err}");
+        assert!(!dir.join("o").exists(), "{args:?}: left an output folder");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

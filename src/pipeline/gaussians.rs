@@ -1,0 +1,86 @@
+//! One Gaussian per valid pixel of a content view: position, normal, footprint and confidence.
+use stylos_scene::ContentView;
+
+/// The pixels of one view that become Gaussians, as parallel arrays.
+#[derive(Default)]
+pub struct PixelGaussians {
+    /// Row-major pixel index of each Gaussian.
+    pub index: Vec<u32>,
+    pub position: Vec<[f32; 3]>,
+    /// Unit normal facing the camera.
+    pub normal: Vec<[f32; 3]>,
+    /// World size of the pixel at its depth (`depth / f`).
+    pub footprint: Vec<f32>,
+    /// `ln(cos θ / depth)`.
+    pub confidence: Vec<f32>,
+}
+
+/// Every pixel with depth whose four neighbours have depth too (the normal needs them).
+pub fn pixel_gaussians(view: &ContentView) -> PixelGaussians {
+    let mut out = PixelGaussians::default();
+    let (Some(cam), Some(depth)) = (view.camera.as_ref(), view.depth.as_ref()) else {
+        return out;
+    };
+    let (w, h) = (view.width(), view.height());
+    let f = 0.5 * (cam.intrinsics.fx + cam.intrinsics.fy);
+    let eye = cam.center();
+    for y in 1..h.saturating_sub(1) {
+        for x in 1..w.saturating_sub(1) {
+            let i = (y * w + x) as usize;
+            let d = depth[i];
+            let (Some(p), Some(l), Some(r), Some(u), Some(dn)) = (
+                view.unproject(x, y),
+                view.unproject(x - 1, y),
+                view.unproject(x + 1, y),
+                view.unproject(x, y - 1),
+                view.unproject(x, y + 1),
+            ) else {
+                continue;
+            };
+            // Neighbours across a depth edge would tilt the normal: skip silhouettes.
+            let near = |q: [f32; 3]| dist(q, p) < 4.0 * d / f;
+            if !(near(l) && near(r) && near(u) && near(dn)) {
+                continue;
+            }
+            let n = cross(sub(r, l), sub(dn, u));
+            let Some(mut n) = normalize(n) else { continue };
+            let to_eye = normalize(sub(eye, p)).unwrap_or([0.0, 0.0, 1.0]);
+            if dot(n, to_eye) < 0.0 {
+                n = n.map(|c| -c);
+            }
+            let cos = dot(n, to_eye).max(0.05);
+            out.index.push(i as u32);
+            out.position.push(p);
+            out.normal.push(n);
+            out.footprint.push(d / f);
+            out.confidence.push((cos / d).ln());
+        }
+    }
+    out
+}
+
+fn sub(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn dot(a: [f32; 3], b: [f32; 3]) -> f32 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn cross(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+fn dist(a: [f32; 3], b: [f32; 3]) -> f32 {
+    let s = sub(a, b);
+    dot(s, s).sqrt()
+}
+
+fn normalize(v: [f32; 3]) -> Option<[f32; 3]> {
+    let l = dot(v, v).sqrt();
+    (l > 1e-12 && l.is_finite()).then(|| v.map(|x| x / l))
+}
