@@ -15,6 +15,7 @@
 // Errors carry the file, tensor or view a user needs to act on; they are rare, so their size is fine.
 #![allow(clippy::result_large_err)]
 
+pub mod consistency;
 mod gaussians;
 
 use stylos_gpu::{GpuContext, GpuError, Tensor};
@@ -132,9 +133,7 @@ pub fn stylize(
                 .ok_or_else(|| PipelineError::Input("no view sees any surface".into()))?
         }
     };
-    // Stylize all views in one batch.
     let n = views.len();
-    let planar: Vec<f32> = views.iter().flat_map(|v| v.rgb.planar()).collect();
     let ids = voxel_ids(views, voxel);
     let weights = match norm {
         Norm::Voxel => Some(VoxelWeights::from_ids(
@@ -148,22 +147,7 @@ pub fn stylize(
         (Norm::Voxel, Some(wt)) => NormMode::Voxel(wt),
         (Norm::Voxel, None) => NormMode::Scene,
     };
-    let hw = (h as usize, w as usize);
-    let out = match style {
-        Style::Embedding(t, e) => t.stylize_planar(ctx, &planar, n, hw, &[e], &mode)?,
-        Style::Builtin(m, mix) => m.stylize_planar(ctx, &planar, n, hw, &[mix], &mode)?,
-    };
-    let plane = (w * h) as usize;
-    let stylized: Vec<Rgb8> = (0..n)
-        .map(|i| {
-            let v = &out[i * 3 * plane..(i + 1) * 3 * plane];
-            Rgb8::from_unit(
-                w,
-                h,
-                (0..plane).flat_map(|p| [v[p], v[plane + p], v[2 * plane + p]]),
-            )
-        })
-        .collect::<std::result::Result<_, _>>()?;
+    let stylized = stylize_views(ctx, views, style, &mode)?;
     let scene = fuse_views(ctx, &pixels, &stylized, voxel)?;
     Ok(Stylized {
         views: stylized,
@@ -171,6 +155,38 @@ pub fn stylize(
         scene,
         voxel_size: voxel,
     })
+}
+
+/// Every view stylized in one batch with instance-norm statistics from `mode` (views of one size,
+/// any size: padded to a multiple of 4 and cropped back).
+pub fn stylize_views(
+    ctx: &GpuContext,
+    views: &[ContentView],
+    style: &Style,
+    mode: &NormMode,
+) -> Result<Vec<Rgb8>> {
+    let first = views
+        .first()
+        .ok_or_else(|| PipelineError::Input("no content views".into()))?;
+    let (w, h) = (first.width(), first.height());
+    let n = views.len();
+    let planar: Vec<f32> = views.iter().flat_map(|v| v.rgb.planar()).collect();
+    let hw = (h as usize, w as usize);
+    let out = match style {
+        Style::Embedding(t, e) => t.stylize_planar(ctx, &planar, n, hw, &[e], mode)?,
+        Style::Builtin(m, mix) => m.stylize_planar(ctx, &planar, n, hw, &[mix], mode)?,
+    };
+    let plane = (w * h) as usize;
+    (0..n)
+        .map(|i| {
+            let v = &out[i * 3 * plane..(i + 1) * 3 * plane];
+            Ok(Rgb8::from_unit(
+                w,
+                h,
+                (0..plane).flat_map(|p| [v[p], v[plane + p], v[2 * plane + p]]),
+            )?)
+        })
+        .collect()
 }
 
 /// One id per pixel of every view: the voxel of its unprojected point, `u32::MAX` without depth.

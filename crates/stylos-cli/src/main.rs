@@ -76,6 +76,9 @@ struct Args {
     /// Replace an existing output folder.
     #[arg(long)]
     overwrite: bool,
+    /// Measure multi-view consistency (warp RMSE of the renders, and of a per-view 2D stylization).
+    #[arg(long)]
+    metrics: bool,
 }
 
 fn main() {
@@ -224,6 +227,35 @@ fn content_views(
     }
 }
 
+/// Consistency: warp RMSE at 1 and 7 views apart for the orbit renders, the fused scene rendered
+/// at the content cameras, the stylized views before fusion, and each view stylized on its own.
+fn metrics(
+    ctx: &GpuContext,
+    content: &[ContentView],
+    style: &Style,
+    stylized: &[stylos::scene::Rgb8],
+    at_content: &[ContentView],
+    frames: &[ContentView],
+) -> Result<serde_json::Value> {
+    use stylos::model::default_style::NormMode;
+    use stylos::pipeline::consistency::warp_rmse;
+    let per_view = stylos::pipeline::stylize_views(ctx, content, style, &NormMode::Image)?;
+    let row = |name: &str, views: &[ContentView], colours: Option<&[stylos::scene::Rgb8]>| {
+        let (s, l) = (warp_rmse(views, colours, 1), warp_rmse(views, colours, 7));
+        let show = |v: Option<(f64, usize)>| v.map_or("-".to_string(), |v| format!("{:.4}", v.0));
+        eprintln!("{name:<42} short {:>8} long {:>8}", show(s), show(l));
+        serde_json::json!({"short_rmse": s.map(|v| v.0), "long_rmse": l.map(|v| v.0),
+            "short_pixels": s.map(|v| v.1), "long_pixels": l.map(|v| v.1)})
+    };
+    eprintln!("consistency (RGB RMSE of views warped by depth, lower is steadier):");
+    Ok(serde_json::json!({
+        "orbit_renders": row("orbit renders of the fused scene", frames, None),
+        "fused_at_content_cameras": row("fused scene at the content cameras", at_content, None),
+        "stylized_views": row("stylized views (chosen norm, no fusion)", content, Some(stylized)),
+        "per_view_2d_baseline": row("each view stylized alone (2D baseline)", content, Some(&per_view)),
+    }))
+}
+
 fn spec(width: u32, height: u32, up: [f32; 3]) -> ViewSpec {
     ViewSpec {
         width,
@@ -281,7 +313,10 @@ fn produce(args: &Args, size: (u32, u32), dir: &Path) -> Result<()> {
     finish(bar, t, &mut timings, "style networks");
 
     let (bar, t) = stage("stylizing and fusing");
-    let result = stylize(&ctx, &views, &style, args.norm, args.voxel_size)?;
+    // All views go through the network as one batch (scene and voxel norms pool their statistics).
+    let result = stylize(&ctx, &views, &style, args.norm, args.voxel_size).context(
+        "stylizing the views in one batch (if it does not fit this adapter, use fewer --views or a smaller --size)",
+    )?;
     finish(bar, t, &mut timings, "stylize + fusion");
 
     let (bar, t) = stage("renders");
@@ -291,6 +326,15 @@ fn produce(args: &Args, size: (u32, u32), dir: &Path) -> Result<()> {
     let orbit_cams = orbit::cameras(&result.scene, &content_cams, args.frames, size, up)?;
     let frames = render_splats(&ctx, &gpu, &orbit_cams, &SplatViewOptions::default())?;
     finish(bar, t, &mut timings, "renders");
+
+    let metrics = if args.metrics {
+        let (bar, t) = stage("metrics");
+        let m = metrics(&ctx, &views, &style, &result.views, &at_content, &frames)?;
+        finish(bar, t, &mut timings, "metrics");
+        Some(m)
+    } else {
+        None
+    };
 
     let (bar, t) = stage("writing files");
     stylos::splat::ply::write_ply(dir.join("scene.ply"), &result.scene)?;
@@ -316,6 +360,7 @@ fn produce(args: &Args, size: (u32, u32), dir: &Path) -> Result<()> {
         "voxel_size": result.voxel_size,
         "norm": format!("{:?}", args.norm),
         "frames": frames.len(),
+        "metrics": metrics,
         "timings_ms": timings.iter().map(|(k, v)| (k.clone(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>(),
     });
     std::fs::write(dir.join("run.json"), serde_json::to_string_pretty(&run)?)?;

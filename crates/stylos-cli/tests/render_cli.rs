@@ -99,6 +99,18 @@ fn renders_from_content_cameras_keep_the_stylized_colours() {
         mad < 0.12,
         "renders differ from the stylized views by {mad:.3} on average"
     );
+    // Fusion makes the views agree: views one apart, compared by warping with depth, differ less
+    // for the fused scene's renders than for each view stylized on its own.
+    use stylos::model::default_style::NormMode;
+    use stylos::pipeline::consistency::warp_rmse;
+    let per_view = stylos::pipeline::stylize_views(&ctx, &views, &style, &NormMode::Image).unwrap();
+    let (fused, _) = warp_rmse(&renders, None, 1).unwrap();
+    let (baseline, _) = warp_rmse(&views, Some(&per_view), 1).unwrap();
+    eprintln!("short-range warp RMSE: fused {fused:.4}, per-view 2D baseline {baseline:.4}");
+    assert!(
+        fused < baseline,
+        "fused {fused:.4} is not steadier than the 2D baseline {baseline:.4}"
+    );
     assert!(
         mad < 0.6 * mad_content,
         "renders are closer to the content ({mad_content:.3}) than to the style ({mad:.3})"
