@@ -12,6 +12,8 @@
 //!
 //! and adds [`pipeline`]: the default stylizer, content views + a style → a stylized Gaussian scene.
 
+// Native only for now: it reads results back with blocking calls.
+#[cfg(not(target_arch = "wasm32"))]
 pub mod pipeline;
 
 pub use stylos_gpu as gpu;

@@ -1,6 +1,8 @@
 //! Content views of a glTF scene ([`MeshScene`]) rendered with a WGSL render pipeline on the shared
 //! device: RGB (base colour with a fixed soft light, see `shaders/scene/mesh.wgsl`), linear depth
 //! (camera-space z, 0 where nothing was drawn) and the camera.
+// In the browser the blocking renderers are compiled out (their readback is native only).
+#![cfg_attr(target_arch = "wasm32", allow(unused_imports, dead_code))]
 use stylos_gpu::wgpu::{self, util::DeviceExt};
 use stylos_gpu::{DType, GpuContext, Tensor};
 use stylos_splat::camera::Camera;
@@ -188,7 +190,8 @@ impl MeshRenderer {
         })
     }
 
-    /// Renders one view.
+    /// Renders one view (blocking readback, native only).
+    #[cfg(not(target_arch = "wasm32"))]
     pub fn render(
         &self,
         ctx: &GpuContext,

@@ -1,6 +1,8 @@
 //! A 3D Gaussian scene as content: views rendered by the tile rasterizer, with RGB composited over a
 //! background, depth as the expected depth divided by the accumulated opacity where the opacity
 //! reaches one half (0 elsewhere: no surface), and the camera.
+// In the browser the blocking renderers are compiled out (their readback is native only).
+#![cfg_attr(target_arch = "wasm32", allow(unused_imports))]
 use stylos_gpu::GpuContext;
 use stylos_splat::camera::Camera;
 use stylos_splat::raster::{RasterCamera, Rasterizer};
@@ -30,7 +32,8 @@ impl Default for SplatViewOptions {
     }
 }
 
-/// Renders `scene` from every camera.
+/// Renders `scene` from every camera (blocking readback, native only).
+#[cfg(not(target_arch = "wasm32"))]
 pub fn render(
     ctx: &GpuContext,
     scene: &GpuGaussians,

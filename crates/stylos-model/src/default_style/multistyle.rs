@@ -10,7 +10,9 @@ use stylos_nn::resize::upsample_nearest;
 use stylos_nn::weights::WeightFile;
 
 use super::cin::{NormMode, cin};
-use super::transformer::{StyleParams, check_content, run_padded};
+#[cfg(not(target_arch = "wasm32"))]
+use super::transformer::run_padded;
+use super::transformer::{StyleParams, check_content};
 use super::weights::{EMBEDDED_MULTISTYLE26, Layers, embedded};
 use super::{BUILTIN_STYLES, Result, StyleError, StyleMix};
 
@@ -111,7 +113,9 @@ impl MultiStyle26 {
     }
 
     /// Stylizes `n` planar views `[N, 3, h, w]` in `[0, 1]` of any size (padded to a multiple of 4 and
-    /// cropped back) with one mix for all views or one per view; returns the same layout.
+    /// cropped back) with one mix for all views or one per view; returns the same layout
+    /// (blocking readback, native only).
+    #[cfg(not(target_arch = "wasm32"))]
     pub fn stylize_planar(
         &self,
         ctx: &GpuContext,

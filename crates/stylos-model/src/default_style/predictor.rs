@@ -9,7 +9,7 @@ use stylos_nn::linear::{LinearOptions, linear};
 use stylos_nn::weights::WeightFile;
 
 use super::weights::{EMBEDDED_PREDICTOR, Layers, embedded};
-use super::{EMBEDDING_DIM, Result, RgbImage, STYLE_SIZE, StyleEmbedding, StyleError};
+use super::{EMBEDDING_DIM, Result, STYLE_SIZE, StyleError};
 
 /// One conv with its bias.
 struct Conv {
@@ -162,17 +162,24 @@ impl StylePredictor {
         Ok(v.reshape(&[n, EMBEDDING_DIM])?)
     }
 
-    /// The embedding of one style image (centre square crop, resized to 256²).
-    pub fn embed(&self, ctx: &GpuContext, image: &RgbImage) -> Result<StyleEmbedding> {
+    /// The embedding of one style image (centre square crop, resized to 256²). Blocking readback
+    /// (native only; in the browser, record and read the tensor asynchronously).
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn embed(
+        &self,
+        ctx: &GpuContext,
+        image: &super::RgbImage,
+    ) -> Result<super::StyleEmbedding> {
         self.embed_planar(ctx, &image.style_input())
     }
 
-    /// The embedding of an already prepared `[1, 3, 256, 256]` input in `[0, 1]`.
-    pub fn embed_planar(&self, ctx: &GpuContext, input: &[f32]) -> Result<StyleEmbedding> {
+    /// The embedding of an already prepared `[1, 3, 256, 256]` input in `[0, 1]` (native only).
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn embed_planar(&self, ctx: &GpuContext, input: &[f32]) -> Result<super::StyleEmbedding> {
         let x = Tensor::from_f32(ctx, &[1, 3, STYLE_SIZE, STYLE_SIZE], input)?;
         let mut b = Batch::new(ctx);
         let v = self.record(&mut b, &x, None)?;
         b.submit()?;
-        StyleEmbedding::new(v.to_f32_vec(ctx)?)
+        super::StyleEmbedding::new(v.to_f32_vec(ctx)?)
     }
 }

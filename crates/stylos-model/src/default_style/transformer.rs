@@ -163,7 +163,9 @@ impl StyleTransformer {
     }
 
     /// Stylizes `n` planar views `[N, 3, h, w]` in `[0, 1]` of any size (padded to a multiple of 4 and
-    /// cropped back) with one style for all views or one per view; returns the same layout.
+    /// cropped back) with one style for all views or one per view; returns the same layout
+    /// (blocking readback, native only).
+    #[cfg(not(target_arch = "wasm32"))]
     pub fn stylize_planar(
         &self,
         ctx: &GpuContext,
@@ -252,6 +254,7 @@ impl StyleTransformer {
 /// Pads `n` planar RGB views `[N, 3, h, w]` of any size (sides at least 8) on the bottom and right to
 /// a multiple of 4, runs `run` on the padded batch and crops the result back: what the networks'
 /// size rule needs, done as the original package does it.
+#[cfg(not(target_arch = "wasm32"))]
 pub(crate) fn run_padded(
     ctx: &GpuContext,
     views: &[f32],
