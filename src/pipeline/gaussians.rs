@@ -1,5 +1,6 @@
 //! One Gaussian per valid pixel of a content view: position, normal, footprint and confidence.
 use stylos_scene::ContentView;
+use stylos_splat::vec3::{cross, dot, length, normalize, sub};
 
 /// The pixels of one view that become Gaussians, as parallel arrays.
 #[derive(Default)]
@@ -38,7 +39,7 @@ pub fn pixel_gaussians(view: &ContentView) -> PixelGaussians {
                 continue;
             };
             // Neighbours across a depth edge would tilt the normal: skip silhouettes.
-            let near = |q: [f32; 3]| dist(q, p) < 4.0 * d / f;
+            let near = |q: [f32; 3]| length(sub(q, p)) < 4.0 * d / f;
             if !(near(l) && near(r) && near(u) && near(dn)) {
                 continue;
             }
@@ -57,30 +58,4 @@ pub fn pixel_gaussians(view: &ContentView) -> PixelGaussians {
         }
     }
     out
-}
-
-fn sub(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn dot(a: [f32; 3], b: [f32; 3]) -> f32 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn cross(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-fn dist(a: [f32; 3], b: [f32; 3]) -> f32 {
-    let s = sub(a, b);
-    dot(s, s).sqrt()
-}
-
-fn normalize(v: [f32; 3]) -> Option<[f32; 3]> {
-    let l = dot(v, v).sqrt();
-    (l > 1e-12 && l.is_finite()).then(|| v.map(|x| x / l))
 }

@@ -273,9 +273,11 @@ fn fuse_views(
     Ok(scene)
 }
 
+/// The unit normal of a fused voxel; `None` when the averaged normals nearly cancel.
 fn normalize(v: [f32; 3]) -> Option<[f32; 3]> {
-    let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-    (l > 1e-6 && l.is_finite()).then(|| v.map(|x| x / l))
+    (stylos_splat::vec3::length(v) > 1e-6)
+        .then(|| stylos_splat::vec3::normalize(v))
+        .flatten()
 }
 
 /// The w, x, y, z quaternion that turns the local z axis into `n`.

@@ -16,14 +16,10 @@ use stylos::model::default_style::{
     MultiStyle26, RgbImage, StyleMix, StylePredictor, StyleTransformer,
 };
 use stylos::pipeline::{Norm, Style, stylize};
-use stylos::scene::gltf_scene::{MeshScene, load_bytes};
-use stylos::scene::mesh_views::{MeshRenderer, MeshViewOptions};
-use stylos::scene::placement::{ViewSpec, ring};
+use stylos::scene::gltf_scene::load_bytes;
 use stylos::scene::splat_views::{SplatViewOptions, render as render_splats};
-use stylos::scene::{ContentView, rgbd};
-use stylos::splat::bounds::SceneBounds;
-use stylos::splat::camera::{Camera, OPENCV_UP};
-use stylos::splat::ply::read_ply;
+use stylos::scene::{ContentView, rgbd, sources};
+use stylos::splat::camera::Camera;
 use stylos::splat::scene::GpuGaussians;
 
 /// The default scene, embedded so that `render` works from anywhere.
@@ -157,73 +153,25 @@ fn run(args: Args) -> Result<()> {
     Ok(())
 }
 
-/// The content as views and whether its world's up is +y (glTF) or −y (3DGS).
+/// The content as views, and its world's up direction (+y for glTF, −y for 3DGS and RGB-D).
 fn content_views(
     ctx: &GpuContext,
     args: &Args,
-    (w, h): (u32, u32),
+    size: (u32, u32),
 ) -> Result<(Vec<ContentView>, [f32; 3])> {
-    let mesh_views = |scene: MeshScene| -> Result<Vec<ContentView>> {
-        let cameras: Vec<Camera> = if scene.cameras.len() >= args.views {
-            scene.cameras[..args.views]
-                .iter()
-                .map(|c| c.to_camera(w, h))
-                .collect::<Result<_, _>>()?
-        } else {
-            let pts: Vec<[f32; 3]> = scene.positions().collect();
-            let b = SceneBounds::of_points(&pts, 0.0).context("the scene has no finite points")?;
-            ring(
-                &b,
-                args.views,
-                &spec(w, h, [0.0, 1.0, 0.0]),
-                25f32.to_radians(),
-            )?
-        };
-        let r = MeshRenderer::new(ctx, &scene)?;
-        Ok(cameras
-            .iter()
-            .map(|c| r.render(ctx, c, &MeshViewOptions::default()))
-            .collect::<Result<_, _>>()?)
-    };
-    let Some(path) = &args.content else {
-        let scene = load_bytes(
-            Path::new("embedded still_life.glb"),
-            DEFAULT_SCENE,
-            Path::new("."),
-        )?;
-        return Ok((mesh_views(scene)?, [0.0, 1.0, 0.0]));
-    };
-    if !path.exists() {
-        bail!("{}: no such file or folder", path.display());
-    }
-    if path.is_dir() {
-        let views = rgbd::read(path)?;
-        return Ok((views, OPENCV_UP));
-    }
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("")
-        .to_ascii_lowercase();
-    match ext.as_str() {
-        "gltf" | "glb" => Ok((
-            mesh_views(stylos::scene::gltf_scene::load(path)?)?,
-            [0.0, 1.0, 0.0],
-        )),
-        "ply" => {
-            let scene = read_ply(path)?;
-            let b = SceneBounds::of_scene(&scene).context("the scene has no finite points")?;
-            let cams = ring(&b, args.views, &spec(w, h, OPENCV_UP), 20f32.to_radians())?;
-            let gpu = GpuGaussians::upload(ctx, &scene)?;
+    match &args.content {
+        Some(path) => Ok(sources::content_views(ctx, path, args.views, size)?),
+        None => {
+            let scene = load_bytes(
+                Path::new("embedded still_life.glb"),
+                DEFAULT_SCENE,
+                Path::new("."),
+            )?;
             Ok((
-                render_splats(ctx, &gpu, &cams, &SplatViewOptions::default())?,
-                OPENCV_UP,
+                sources::mesh_views(ctx, &scene, args.views, size)?,
+                sources::GLTF_UP,
             ))
         }
-        _ => bail!(
-            "{}: unknown content type (use .gltf, .glb, .ply or an RGB-D folder)",
-            path.display()
-        ),
     }
 }
 
@@ -254,15 +202,6 @@ fn metrics(
         "stylized_views": row("stylized views (chosen norm, no fusion)", content, Some(stylized)),
         "per_view_2d_baseline": row("each view stylized alone (2D baseline)", content, Some(&per_view)),
     }))
-}
-
-fn spec(width: u32, height: u32, up: [f32; 3]) -> ViewSpec {
-    ViewSpec {
-        width,
-        height,
-        fov_y: 45f32.to_radians(),
-        up,
-    }
 }
 
 fn produce(args: &Args, size: (u32, u32), dir: &Path) -> Result<()> {

@@ -5,6 +5,7 @@ use anyhow::{Context, Result};
 use stylos::splat::bounds::SceneBounds;
 use stylos::splat::camera::{Camera, Intrinsics};
 use stylos::splat::scene::GaussianScene;
+use stylos::splat::vec3::{cross, dot, normalize, sub};
 
 pub fn cameras(
     scene: &GaussianScene,
@@ -19,12 +20,13 @@ pub fn cameras(
     let k = Intrinsics::from_fov(w, h, 45f32.to_radians());
     // Azimuth, elevation and distance of each content camera around the centre, in a basis with
     // `up` as the vertical.
-    let u = normalize(up);
+    let u = normalize(up).context("the scene's up direction is zero")?;
     let b1 = normalize(if u[0].abs() < 0.9 {
         cross([1.0, 0.0, 0.0], u)
     } else {
         cross(u, [0.0, 0.0, 1.0])
-    });
+    })
+    .context("degenerate orbit basis")?;
     let b2 = cross(u, b1);
     let polar: Vec<(f32, f32, f32)> = content
         .iter()
@@ -77,25 +79,4 @@ pub fn cameras(
             Ok(Camera::look_at(k, eye, c, up)?)
         })
         .collect()
-}
-
-fn sub(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn dot(a: [f32; 3], b: [f32; 3]) -> f32 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn cross(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-fn normalize(v: [f32; 3]) -> [f32; 3] {
-    let l = dot(v, v).sqrt().max(1e-12);
-    v.map(|x| x / l)
 }

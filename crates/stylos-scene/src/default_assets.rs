@@ -7,6 +7,12 @@
 use std::f32::consts::{PI, TAU};
 
 use serde_json::{Value, json};
+use stylos_splat::vec3::{cross, sub};
+
+/// The unit vector along `v` (the generator's geometry is never degenerate).
+fn normalize(v: [f32; 3]) -> [f32; 3] {
+    stylos_splat::vec3::normalize(v).expect("non-degenerate generated geometry")
+}
 
 /// The default scene's file name under `assets/scenes/`.
 pub const SCENE_NAME: &str = "still_life.glb";
@@ -300,23 +306,6 @@ impl Mesh {
         }
         m
     }
-}
-
-fn sub(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn cross(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-fn normalize(v: [f32; 3]) -> [f32; 3] {
-    let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-    v.map(|k| k / l)
 }
 
 /// Accumulates buffer views and accessors into one binary chunk.

@@ -19,8 +19,19 @@ pub enum SceneError {
     Gpu(#[from] GpuError),
     #[error(transparent)]
     Camera(#[from] CameraError),
+    // Boxed: PLY errors carry the file, element and property, and are rare.
+    #[error(transparent)]
+    Ply(Box<stylos_splat::ply::PlyError>),
+    #[error(transparent)]
+    Splat(#[from] stylos_splat::scene::SceneError),
     #[error("{0}")]
     Input(String),
+}
+
+impl From<stylos_splat::ply::PlyError> for SceneError {
+    fn from(e: stylos_splat::ply::PlyError) -> Self {
+        Self::Ply(Box::new(e))
+    }
 }
 
 impl SceneError {

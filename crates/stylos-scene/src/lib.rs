@@ -15,6 +15,8 @@ pub mod mesh_views;
 pub mod photos;
 pub mod placement;
 pub mod rgbd;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod sources;
 pub mod splat_views;
 mod view;
 

@@ -1,7 +1,8 @@
 //! Cameras for a scene that has none: N views on a ring or spread over a sphere around its bounding
 //! sphere, all looking at the centre, far enough away that the bounding sphere fills the view.
 use stylos_splat::bounds::SceneBounds;
-use stylos_splat::camera::{Camera, Intrinsics, Vec3, orbit_with_up};
+use stylos_splat::camera::{Camera, Intrinsics, orbit_with_up};
+use stylos_splat::vec3::{Vec3, cross, normalize};
 
 use crate::{Result, SceneError};
 
@@ -79,19 +80,6 @@ pub fn sphere(
             Ok(Camera::look_at(k, eye, bounds.center, u)?)
         })
         .collect()
-}
-
-fn cross(a: Vec3, b: Vec3) -> Vec3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-fn normalize(v: Vec3) -> Option<Vec3> {
-    let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-    (l > 1e-12 && l.is_finite()).then(|| v.map(|x| x / l))
 }
 
 #[cfg(test)]

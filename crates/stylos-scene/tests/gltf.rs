@@ -10,6 +10,7 @@ use stylos_scene::mesh_views::{MeshRenderer, MeshViewOptions};
 use stylos_scene::placement::{ViewSpec, ring};
 use stylos_splat::bounds::SceneBounds;
 use stylos_splat::camera::Camera;
+use stylos_splat::vec3::{cross, dot};
 
 fn external(rel: &str) -> Option<PathBuf> {
     let root = std::env::var_os("STYLOS_EXTERNAL")
@@ -75,18 +76,6 @@ fn ray_cast(scene: &MeshScene, cam: &Camera, x: u32, y: u32) -> Option<f32> {
     }
     // d has camera-space z = 1, so the ray parameter is the depth.
     best
-}
-
-fn cross(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-fn dot(a: [f32; 3], b: [f32; 3]) -> f32 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 /// Renders views and checks coverage, colour and depth against a ray cast at sampled pixels.

@@ -1,8 +1,9 @@
 //! Robust bounds of a scene's centres, to aim cameras and orbits at it. Fused scenes carry a few
 //! far-away floaters, so the box spans per-axis percentiles rather than the extremes.
 
-use crate::camera::{Intrinsics, Vec3, length, sub};
+use crate::camera::Intrinsics;
 use crate::scene::GaussianScene;
+use crate::vec3::{Vec3, length, sub};
 
 /// Lower percentile (and `1 −` it the upper) used by [`SceneBounds::of_scene`].
 pub const DEFAULT_PERCENTILE: f32 = 0.02;

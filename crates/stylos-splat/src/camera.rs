@@ -10,7 +10,9 @@
 
 use thiserror::Error;
 
-pub type Vec3 = [f32; 3];
+pub use crate::vec3::Vec3;
+use crate::vec3::{add, cross, dot, neg, normalize, sub};
+
 /// Row-major 3×3.
 pub type Mat3 = [[f32; 3]; 3];
 /// Row-major 4×4 acting on column vectors.
@@ -305,43 +307,10 @@ fn mat3_vec(m: &Mat3, v: Vec3) -> Vec3 {
     m.map(|row| dot(row, v))
 }
 
-pub(crate) fn sub(a: Vec3, b: Vec3) -> Vec3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn add(a: Vec3, b: Vec3) -> Vec3 {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-
-fn neg(a: Vec3) -> Vec3 {
-    a.map(|v| -v)
-}
-
-fn dot(a: Vec3, b: Vec3) -> f32 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn cross(a: Vec3, b: Vec3) -> Vec3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-pub(crate) fn length(a: Vec3) -> f32 {
-    dot(a, a).sqrt()
-}
-
-/// `None` for a (near) zero or non-finite vector.
-fn normalize(a: Vec3) -> Option<Vec3> {
-    let n = length(a);
-    (n > 1e-12 && n.is_finite()).then(|| a.map(|v| v / n))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::vec3::length;
 
     const K: Intrinsics = Intrinsics {
         fx: 100.0,

@@ -8,3 +8,4 @@ pub mod camera;
 pub mod ply;
 pub mod raster;
 pub mod scene;
+pub mod vec3;
