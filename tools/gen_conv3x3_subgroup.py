@@ -4,9 +4,10 @@ convolution, but each input channel's 72 weights (9 taps x 8 output channels) ar
 one distinct value per lane (lane l takes weights l, l + 8, ...), and handed out with subgroupBroadcast.
 On CPU drivers every lane otherwise loads every weight one lane at a time. Needs subgroups of at least 8
 lanes whose lanes share one channel block. Run from the repository root after editing conv2d_3x3.wgsl:
-python3 tools/gen_conv3x3_subgroup.py
+python3 tools/gen_conv3x3_subgroup.py (--check: exit 1 if the committed file differs from what this writes).
 """
 import re
+import sys
 from pathlib import Path
 
 
@@ -44,7 +45,13 @@ def main() -> None:
     out, count = re.subn(r"( +)let (w\d) = wp\[wi \+ (\d+)u\];", broadcast, out)
     assert count == 18, count
     assert "wp[" not in out
-    (nn / "conv2d_3x3_subgroup.wgsl").write_text(out)
+    target = nn / "conv2d_3x3_subgroup.wgsl"
+    if "--check" in sys.argv[1:]:
+        if not target.exists() or target.read_text() != out:
+            print(f"{target} is stale: run python3 tools/gen_conv3x3_subgroup.py")
+            sys.exit(1)
+        return
+    target.write_text(out)
 
 
 if __name__ == "__main__":
