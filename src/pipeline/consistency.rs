@@ -20,28 +20,24 @@ pub fn warp_rmse(
         };
         let rgb_a = colours.map_or(&a.rgb, |c| &c[i]);
         let rgb_b = colours.map_or(&b.rgb, |c| &c[i + gap]);
-        let (w, h) = (a.width(), a.height());
-        for y in 0..h {
-            for x in 0..w {
-                let Some(p) = a.unproject(x, y) else { continue };
-                let Some([u, v]) = cam_b.project(p) else {
-                    continue;
-                };
-                if !(u >= 0.0 && v >= 0.0 && u < b.width() as f32 && v < b.height() as f32) {
-                    continue;
-                }
-                let j = (v as u32 * b.width() + u as u32) as usize;
-                let z = cam_b.to_camera(p)[2];
-                if !(depth_b[j] > 0.0 && (depth_b[j] - z).abs() <= 0.02 * z) {
-                    continue;
-                }
-                let ia = 3 * (y * w + x) as usize;
-                for c in 0..3 {
-                    let d = (rgb_a.data[ia + c] as f64 - rgb_b.data[3 * j + c] as f64) / 255.0;
-                    sum += d * d;
-                }
-                n += 1;
+        for (k, p) in a.points().into_iter().enumerate() {
+            let Some(p) = p else { continue };
+            let Some([u, v]) = cam_b.project(p) else {
+                continue;
+            };
+            if !(u >= 0.0 && v >= 0.0 && u < b.width() as f32 && v < b.height() as f32) {
+                continue;
             }
+            let j = (v as u32 * b.width() + u as u32) as usize;
+            let z = cam_b.to_camera(p)[2];
+            if !(depth_b[j] > 0.0 && (depth_b[j] - z).abs() <= 0.02 * z) {
+                continue;
+            }
+            for c in 0..3 {
+                let d = (rgb_a.data[3 * k + c] as f64 - rgb_b.data[3 * j + c] as f64) / 255.0;
+                sum += d * d;
+            }
+            n += 1;
         }
     }
     (n > 0).then(|| ((sum / (3 * n) as f64).sqrt(), n))

@@ -25,16 +25,18 @@ pub fn pixel_gaussians(view: &ContentView) -> PixelGaussians {
     let (w, h) = (view.width(), view.height());
     let f = 0.5 * (cam.intrinsics.fx + cam.intrinsics.fy);
     let eye = cam.center();
+    let points = view.points();
     for y in 1..h.saturating_sub(1) {
         for x in 1..w.saturating_sub(1) {
             let i = (y * w + x) as usize;
             let d = depth[i];
+            let row = w as usize;
             let (Some(p), Some(l), Some(r), Some(u), Some(dn)) = (
-                view.unproject(x, y),
-                view.unproject(x - 1, y),
-                view.unproject(x + 1, y),
-                view.unproject(x, y - 1),
-                view.unproject(x, y + 1),
+                points[i],
+                points[i - 1],
+                points[i + 1],
+                points[i - row],
+                points[i + row],
             ) else {
                 continue;
             };

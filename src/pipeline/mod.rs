@@ -194,17 +194,15 @@ fn voxel_ids(views: &[ContentView], voxel: f32) -> Vec<u32> {
     let mut keys = std::collections::HashMap::new();
     let mut ids = Vec::new();
     for v in views {
-        for y in 0..v.height() {
-            for x in 0..v.width() {
-                ids.push(match v.unproject(x, y) {
-                    Some(p) => {
-                        let k = p.map(|c| (c / voxel).round() as i64);
-                        let next = keys.len() as u32;
-                        *keys.entry(k).or_insert(next)
-                    }
-                    None => u32::MAX,
-                });
-            }
+        for p in v.points() {
+            ids.push(match p {
+                Some(p) => {
+                    let k = p.map(|c| (c / voxel).round() as i64);
+                    let next = keys.len() as u32;
+                    *keys.entry(k).or_insert(next)
+                }
+                None => u32::MAX,
+            });
         }
     }
     ids

@@ -1,4 +1,4 @@
-use stylos_splat::camera::Camera;
+use stylos_splat::camera::{Camera, Intrinsics};
 
 use crate::{Result, SceneError};
 
@@ -76,21 +76,21 @@ impl ContentView {
     pub fn unproject(&self, x: u32, y: u32) -> Option<[f32; 3]> {
         let cam = self.camera.as_ref()?;
         let z = *self.depth.as_ref()?.get((y * self.width() + x) as usize)?;
-        // NaN counts as no surface.
-        if z.is_nan() || z <= 0.0 {
-            return None;
-        }
-        let k = cam.intrinsics;
-        let pc = [
-            (x as f32 + 0.5 - k.cx) / k.fx * z,
-            (y as f32 + 0.5 - k.cy) / k.fy * z,
-            z,
-        ];
+        unproject_with(&cam.camera_to_world(), &cam.intrinsics, x, y, z)
+    }
+
+    /// [`unproject`](Self::unproject) of every pixel (row-major), the camera inverted once.
+    pub fn points(&self) -> Vec<Option<[f32; 3]>> {
+        let (Some(cam), Some(depth)) = (self.camera.as_ref(), self.depth.as_ref()) else {
+            return vec![None; (self.width() * self.height()) as usize];
+        };
         let c2w = cam.camera_to_world();
-        Some(
-            [0, 1, 2]
-                .map(|r| c2w[r][0] * pc[0] + c2w[r][1] * pc[1] + c2w[r][2] * pc[2] + c2w[r][3]),
-        )
+        let w = self.width();
+        depth
+            .iter()
+            .enumerate()
+            .map(|(i, &z)| unproject_with(&c2w, &cam.intrinsics, i as u32 % w, i as u32 / w, z))
+            .collect()
     }
 
     /// Checks that the parts agree in size.
@@ -119,4 +119,18 @@ impl ContentView {
         }
         Ok(())
     }
+}
+
+/// The world point at depth `z` through the centre of pixel (x, y); `None` for no surface.
+fn unproject_with(c2w: &[[f32; 4]; 4], k: &Intrinsics, x: u32, y: u32, z: f32) -> Option<[f32; 3]> {
+    // NaN counts as no surface.
+    if z.is_nan() || z <= 0.0 {
+        return None;
+    }
+    let pc = [
+        (x as f32 + 0.5 - k.cx) / k.fx * z,
+        (y as f32 + 0.5 - k.cy) / k.fy * z,
+        z,
+    ];
+    Some([0, 1, 2].map(|r| c2w[r][0] * pc[0] + c2w[r][1] * pc[1] + c2w[r][2] * pc[2] + c2w[r][3]))
 }
