@@ -54,11 +54,7 @@ fn main() -> Result<()> {
 
 /// The views side by side, their depth maps below (near light, far dark; no surface white).
 fn preview_sheet(views: &[ContentView]) -> Result<Rgb8> {
-    let (w, h) = (views[0].width() as usize, views[0].height() as usize);
-    let gap = 4;
-    let sw = views.len() * (w + gap) - gap;
-    let sh = 2 * h + gap;
-    let mut data = vec![255u8; sw * sh * 3];
+    let (w, h) = (views[0].width(), views[0].height());
     let depths: Vec<f32> = views
         .iter()
         .flat_map(|v| v.depth.iter().flatten().copied())
@@ -70,21 +66,23 @@ fn preview_sheet(views: &[ContentView]) -> Result<Rgb8> {
         .copied()
         .fold(f32::MIN, f32::max)
         .max(lo + 1e-6);
-    for (k, v) in views.iter().enumerate() {
-        if (v.width() as usize, v.height() as usize) != (w, h) {
+    let mut shaded = Vec::new();
+    for v in views {
+        if (v.width(), v.height()) != (w, h) {
             bail!("views of different sizes");
         }
-        for y in 0..h {
-            for x in 0..w {
-                let i = y * w + x;
-                let o = |row: usize| 3 * ((row + y) * sw + k * (w + gap) + x);
-                data[o(0)..o(0) + 3].copy_from_slice(&v.rgb.data[3 * i..3 * i + 3]);
-                if let Some(d) = v.depth.as_ref().map(|d| d[i]).filter(|&d| d > 0.0) {
-                    let g = (255.0 * (1.0 - 0.85 * (d - lo) / (hi - lo))) as u8;
-                    data[o(h + gap)..o(h + gap) + 3].copy_from_slice(&[g, g, g]);
-                }
-            }
-        }
+        let grey = (0..(w * h) as usize).flat_map(|i| {
+            let g = match v.depth.as_ref().map(|d| d[i]).filter(|&d| d > 0.0) {
+                Some(d) => (255.0 * (1.0 - 0.85 * (d - lo) / (hi - lo))) as u8,
+                None => 255,
+            };
+            [g, g, g]
+        });
+        shaded.push(Rgb8::new(w, h, grey.collect())?);
     }
-    Ok(Rgb8::new(sw as u32, sh as u32, data)?)
+    let rows = vec![
+        views.iter().map(|v| Some(&v.rgb)).collect(),
+        shaded.iter().map(Some).collect(),
+    ];
+    Ok(Rgb8::sheet(&rows, (w, h), 4)?)
 }

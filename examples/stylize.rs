@@ -8,6 +8,7 @@ use stylos::gpu::{GpuContext, GpuOptions};
 use stylos::model::default_style::{
     NormMode, RgbImage, StyleEmbedding, StylePredictor, StyleTransformer,
 };
+use stylos::scene::Rgb8;
 
 /// Longest side of the stylized images (the networks' look was tuned around 256–384 px).
 const MAX_SIDE: u32 = 384;
@@ -77,23 +78,17 @@ fn fit(img: &RgbImage) -> Result<RgbImage> {
 
 /// Tiles of `w × h` in rows, with a 4 px white gutter; written to a temporary name, then renamed.
 fn write_sheet(rows: &[Vec<RgbImage>], w: usize, h: usize, path: &std::path::Path) -> Result<()> {
-    let gap = 4;
-    let cols = rows.iter().map(Vec::len).max().unwrap_or(1);
-    let (sw, sh) = (cols * (w + gap) - gap, rows.len() * (h + gap) - gap);
-    let mut sheet = image::RgbImage::from_pixel(sw as u32, sh as u32, image::Rgb([255, 255, 255]));
-    for (r, row) in rows.iter().enumerate() {
-        for (c, tile) in row.iter().enumerate() {
-            for y in 0..h {
-                for x in 0..w {
-                    let i = 3 * (y * w + x);
-                    let px = image::Rgb([tile.rgb[i], tile.rgb[i + 1], tile.rgb[i + 2]]);
-                    sheet.put_pixel((c * (w + gap) + x) as u32, (r * (h + gap) + y) as u32, px);
-                }
-            }
-        }
-    }
-    let tmp = path.with_extension("png.partial");
-    sheet.save_with_format(&tmp, image::ImageFormat::Png)?;
-    std::fs::rename(&tmp, path)?;
+    let tiles: Vec<Vec<Rgb8>> = rows
+        .iter()
+        .map(|row| {
+            row.iter()
+                .map(|t| Rgb8::new(t.width as u32, t.height as u32, t.rgb.clone()))
+                .collect::<Result<_, _>>()
+        })
+        .collect::<Result<_, _>>()?;
+    let cells: Vec<Vec<Option<&Rgb8>>> =
+        tiles.iter().map(|r| r.iter().map(Some).collect()).collect();
+    let sheet = Rgb8::sheet(&cells, (w as u32, h as u32), 4)?;
+    stylos::scene::rgbd::write_rgb(path, &sheet)?;
     Ok(())
 }

@@ -44,38 +44,25 @@ pub fn write_sheet(
     style: Option<&RgbImage>,
 ) -> Result<()> {
     let (w, h) = (content[0].width(), content[0].height());
-    let gap = 4;
-    let lead = if style.is_some() { w + gap } else { 0 };
-    let cols = content.len() as u32;
-    let sheet_w = lead + cols * (w + gap) - gap;
-    let sheet_h = 3 * (h + gap) - gap;
-    let mut sheet = image::RgbImage::from_pixel(sheet_w, sheet_h, image::Rgb([255, 255, 255]));
-    let mut put = |img: &Rgb8, col: u32, row: u32, offset: u32| {
-        for y in 0..h.min(img.height) {
-            for x in 0..w.min(img.width) {
-                let i = 3 * (y * img.width + x) as usize;
-                let px = image::Rgb([img.data[i], img.data[i + 1], img.data[i + 2]]);
-                sheet.put_pixel(offset + col * (w + gap) + x, row * (h + gap) + y, px);
-            }
-        }
+    let style = style
+        .map(|s| -> Result<Rgb8> {
+            let img = image::RgbImage::from_raw(s.width as u32, s.height as u32, s.rgb.clone())
+                .context("style image")?;
+            let small = image::imageops::resize(&img, w, h, FilterType::Lanczos3);
+            Ok(Rgb8::new(w, h, small.into_raw())?)
+        })
+        .transpose()?;
+    // With a style image every row starts one cell later; the style takes that cell of the middle row.
+    let mut rows: Vec<Vec<Option<&Rgb8>>> = if style.is_some() {
+        vec![vec![None], vec![style.as_ref()], vec![None]]
+    } else {
+        vec![vec![], vec![], vec![]]
     };
-    for (i, v) in content.iter().enumerate() {
-        put(&v.rgb, i as u32, 0, lead);
-    }
-    for (i, v) in stylized.iter().enumerate() {
-        put(v, i as u32, 1, lead);
-    }
-    for (i, v) in renders.iter().enumerate() {
-        put(&v.rgb, i as u32, 2, lead);
-    }
-    if let Some(s) = style {
-        let img = image::RgbImage::from_raw(s.width as u32, s.height as u32, s.rgb.clone())
-            .context("style image")?;
-        let small = image::imageops::resize(&img, w, h, FilterType::Lanczos3);
-        put(&Rgb8::new(w, h, small.into_raw())?, 0, 1, 0);
-    }
-    let tmp = path.with_extension("png.partial");
-    sheet.save_with_format(&tmp, image::ImageFormat::Png)?;
-    std::fs::rename(&tmp, path)?;
+    rows[0].extend(content.iter().map(|v| Some(&v.rgb)));
+    rows[1].extend(stylized.iter().map(Some));
+    rows[2].extend(renders.iter().map(|v| Some(&v.rgb)));
+    let sheet = Rgb8::sheet(&rows, (w, h), 4)?;
+    // The output folder is renamed into place as a whole, so the file is written directly.
+    rgbd::write_rgb(path, &sheet)?;
     Ok(())
 }

@@ -34,6 +34,37 @@ impl Rgb8 {
         Self::new(width, height, data)
     }
 
+    /// A contact sheet: cells of `tile_w × tile_h` in rows, `gap` white pixels apart, on a white
+    /// sheet as wide as the longest row. Empty cells stay white; larger images are cropped.
+    pub fn sheet(
+        rows: &[Vec<Option<&Rgb8>>],
+        (tile_w, tile_h): (u32, u32),
+        gap: u32,
+    ) -> Result<Self> {
+        let cols = rows.iter().map(Vec::len).max().unwrap_or(0) as u32;
+        if cols == 0 || tile_w == 0 || tile_h == 0 {
+            return Err(SceneError::Input("a contact sheet without tiles".into()));
+        }
+        let (w, h) = (
+            cols * (tile_w + gap) - gap,
+            rows.len() as u32 * (tile_h + gap) - gap,
+        );
+        let mut data = vec![255u8; 3 * (w * h) as usize];
+        for (r, row) in rows.iter().enumerate() {
+            for (c, tile) in row.iter().enumerate() {
+                let Some(t) = tile else { continue };
+                let (x0, y0) = (c as u32 * (tile_w + gap), r as u32 * (tile_h + gap));
+                for y in 0..tile_h.min(t.height) {
+                    let src = 3 * (y * t.width) as usize;
+                    let dst = 3 * ((y0 + y) * w + x0) as usize;
+                    let n = 3 * tile_w.min(t.width) as usize;
+                    data[dst..dst + n].copy_from_slice(&t.data[src..src + n]);
+                }
+            }
+        }
+        Self::new(w, h, data)
+    }
+
     /// Planar `[3, h, w]` values in [0, 1], the networks' input layout.
     pub fn planar(&self) -> Vec<f32> {
         let plane = (self.width * self.height) as usize;
