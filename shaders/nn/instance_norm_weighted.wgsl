@@ -1,10 +1,11 @@
 // stylos-nn: per-channel mean and biased variance over all images with a weight per pixel:
 // mean = Σ w·x / Σ w, var = Σ w·(x − mean)² / Σ w; two passes with a workgroup reduction, the second
 // about the mean with the first-order correction. One workgroup per channel.
-struct Params { n: u32, c: u32, hw: u32, _p0: u32 }
+// `first`: the view of `weights` that image 0 of `x` is (chunked batches share one weight tensor).
+struct Params { n: u32, c: u32, hw: u32, first: u32 }
 @group(0) @binding(0) var<uniform> p: Params;
 @group(0) @binding(1) var<storage, read> x: array<f32>;
-// [N, HW]: the weight of each pixel, shared by every channel.
+// [M ≥ first + N, HW]: the weight of each pixel, shared by every channel.
 @group(0) @binding(2) var<storage, read> weights: array<f32>;
 @group(0) @binding(3) var<storage, read_write> mean_out: array<f32>;
 @group(0) @binding(4) var<storage, read_write> var_out: array<f32>;
@@ -37,7 +38,7 @@ fn weighted_stats(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg
     for (var n = 0u; n < p.n; n++) {
         let o = (n * p.c + c) * p.hw;
         for (var i = li; i < p.hw; i += 256u) {
-            let w = weights[n * p.hw + i];
+            let w = weights[(p.first + n) * p.hw + i];
             s += vec3f(w * x[o + i], w, 0.0);
         }
     }
@@ -49,7 +50,7 @@ fn weighted_stats(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg
     for (var n = 0u; n < p.n; n++) {
         let o = (n * p.c + c) * p.hw;
         for (var i = li; i < p.hw; i += 256u) {
-            let w = weights[n * p.hw + i];
+            let w = weights[(p.first + n) * p.hw + i];
             let e = x[o + i] - mean;
             d += vec3f(w * e, w * e * e, 0.0);
         }

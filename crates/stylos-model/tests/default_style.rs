@@ -118,6 +118,41 @@ fn normalisation_modes() {
 }
 
 #[test]
+fn chunked_batches_equal_one_batch() {
+    // Views that do not fit one binding run in chunks; every mode (pooled statistics merged over
+    // the chunks) and per-view styles give what one batch of all views gives.
+    let ctx = ctx();
+    let t = StyleTransformer::embedded(&ctx).unwrap();
+    let ms = MultiStyle26::embedded(&ctx).unwrap();
+    let mut r = StdRng::seed_from_u64(9);
+    let (n, h, w) = (5, 24, 20);
+    let v = views(&mut r, n, h, w);
+    let ids: Vec<u32> = (0..n * h * w).map(|i| (i % 97) as u32).collect();
+    let vw = VoxelWeights::from_ids(&ctx, &ids, n, h, w).unwrap();
+    let styles: Vec<StyleEmbedding> = (0..n).map(|_| embedding(&mut r)).collect();
+    let one: Vec<&StyleEmbedding> = vec![&styles[0]];
+    let each: Vec<&StyleEmbedding> = styles.iter().collect();
+    let mix = StyleMix::single(11).unwrap();
+    for mode in [NormMode::Image, NormMode::Scene, NormMode::Voxel(&vw)] {
+        for s in [&one, &each] {
+            let run = |k| {
+                t.stylize_planar_in_chunks(&ctx, &v, n, (h, w), s, &mode, k)
+                    .unwrap()
+            };
+            let (whole, chunked) = (run(n), run(2));
+            let d = max_diff(&whole, &chunked);
+            assert!(d <= 2e-5, "transformer {mode:?}, {} styles: {d}", s.len());
+        }
+        let run = |k| {
+            ms.stylize_planar_in_chunks(&ctx, &v, n, (h, w), &[&mix], &mode, k)
+                .unwrap()
+        };
+        let d = max_diff(&run(n), &run(3));
+        assert!(d <= 2e-5, "26-style {mode:?}: {d}");
+    }
+}
+
+#[test]
 fn any_size_is_padded_and_cropped() {
     let ctx = ctx();
     let t = StyleTransformer::embedded(&ctx).unwrap();

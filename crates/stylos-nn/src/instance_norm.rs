@@ -64,13 +64,29 @@ pub fn instance_norm_stats_weighted(
     x: &Tensor,
     weights: &Tensor,
 ) -> Result<NormStats> {
+    instance_norm_stats_weighted_from(b, x, weights, 0)
+}
+
+/// [`instance_norm_stats_weighted`] of the views `first_view..first_view + N` of a larger set: `x`
+/// `[N, C, ...]` holds those views, `weights` `[M, H·W]` all M of them (chunked batches share one
+/// weight tensor).
+pub fn instance_norm_stats_weighted_from(
+    b: &mut Batch,
+    x: &Tensor,
+    weights: &Tensor,
+    first_view: usize,
+) -> Result<NormStats> {
     let (n, c, hw) = nc_hw(x, "instance-norm input")?;
     weights.expect_dtype(DType::F32, "instance-norm pixel weights")?;
-    if weights.numel() != n * hw {
+    let m = weights.shape().first().copied().unwrap_or(0);
+    if weights.numel() != m * hw || first_view + n > m {
         return Err(GpuError::Shape(format!(
-            "instance-norm pixel weights {:?} do not match input {:?} (need [{n}, {hw}])",
+            "instance-norm pixel weights {:?} do not cover views {first_view}..{} of input {:?} \
+             (need [≥{}, {hw}])",
             weights.shape(),
-            x.shape()
+            first_view + n,
+            x.shape(),
+            first_view + n
         )));
     }
     if n == 0 || c == 0 || hw == 0 {
@@ -84,12 +100,66 @@ pub fn instance_norm_stats_weighted(
     let k = b
         .ctx()
         .kernel("nn/instance_norm_weighted.wgsl", "weighted_stats", &[])?;
-    let params = Params::new().u(n).u(c).u(hw).u(0);
+    let params = Params::new().u(n).u(c).u(hw).u(first_view);
     b.dispatch(
         &k,
         params.bytes(),
         &[x, weights, &mean, &var],
         Grid::linear(c as u64),
+    )?;
+    Ok(NormStats { mean, var })
+}
+
+/// The statistics of the union of two disjoint parts of the data, from each part's statistics
+/// (`[C]` each) and its total weight (pixel count, or sum of pixel weights): what chunked batches
+/// use to pool statistics over views that do not fit one binding.
+pub fn combine_stats(
+    b: &mut Batch,
+    a: &NormStats,
+    weight_a: f64,
+    other: &NormStats,
+    weight_b: f64,
+) -> Result<NormStats> {
+    let c = a.mean.numel();
+    for (t, what) in [
+        (&a.mean, "mean"),
+        (&a.var, "variance"),
+        (&other.mean, "mean"),
+        (&other.var, "variance"),
+    ] {
+        t.expect_dtype(DType::F32, what)?;
+        if t.numel() != c {
+            return Err(GpuError::Shape(format!(
+                "combining statistics of {c} and {} channels",
+                t.numel()
+            )));
+        }
+    }
+    let total = weight_a + weight_b;
+    if !(weight_a >= 0.0 && weight_b >= 0.0 && total > 0.0 && total.is_finite()) {
+        return Err(GpuError::Shape(format!(
+            "combining statistics with weights {weight_a} and {weight_b}"
+        )));
+    }
+    let shape = a.mean.shape().to_vec();
+    let mean = Tensor::zeros(b.ctx(), &shape, DType::F32)?;
+    let var = Tensor::zeros(b.ctx(), &shape, DType::F32)?;
+    if c == 0 {
+        return Ok(NormStats { mean, var });
+    }
+    let k = b
+        .ctx()
+        .kernel("nn/norm_stats_combine.wgsl", "combine", &[])?;
+    let params = Params::new()
+        .u(c)
+        .f((weight_a / total) as f32)
+        .f((weight_b / total) as f32)
+        .u(0);
+    b.dispatch(
+        &k,
+        params.bytes(),
+        &[&a.mean, &a.var, &other.mean, &other.var, &mean, &var],
+        Grid::linear(c.div_ceil(64) as u64),
     )?;
     Ok(NormStats { mean, var })
 }
@@ -275,6 +345,25 @@ pub mod cpu {
         (means, vars)
     }
 
+    /// Statistics of the union of two parts with weights `wa`, `wb`.
+    pub fn combine(
+        (ma, va): (&[f32], &[f32]),
+        wa: f64,
+        (mb, vb): (&[f32], &[f32]),
+        wb: f64,
+    ) -> (Vec<f32>, Vec<f32>) {
+        let (fa, fb) = (wa / (wa + wb), wb / (wa + wb));
+        (0..ma.len())
+            .map(|c| {
+                let (a, b) = (ma[c] as f64, mb[c] as f64);
+                let m = fa * a + fb * b;
+                let v =
+                    fa * (va[c] as f64 + (a - m).powi(2)) + fb * (vb[c] as f64 + (b - m).powi(2));
+                (m as f32, v as f32)
+            })
+            .unzip()
+    }
+
     /// An operand that is per channel (`len == c`) or per image-channel (`len == n·c`), at plane `p`.
     fn at(t: Option<&[f32]>, p: usize, c: usize, default: f64) -> f64 {
         t.map_or(default, |t| t[if t.len() == c { p % c } else { p }] as f64)
@@ -398,6 +487,97 @@ mod tests {
         let wt = Tensor::from_f32(&ctx, &[1, 3], &[1.0; 3]).unwrap();
         let mut b = Batch::new(&ctx);
         assert!(instance_norm_stats_weighted(&mut b, &xt, &wt).is_err());
+    }
+
+    #[test]
+    fn chunked_statistics_combine_to_the_whole() {
+        // Views split into chunks: joint and weighted statistics of each chunk, merged pairwise,
+        // equal the statistics of all views at once (and the CPU reference of the merge).
+        let ctx = test_ctx();
+        let mut r = rng(36);
+        for (n, c, h, w, cut) in [(5, 3, 7, 9, 2), (2, 1, 1, 1, 1), (4, 5, 16, 12, 3)] {
+            let hw = h * w;
+            let xv: Vec<f32> = random_vec(&mut r, n * c * hw, 1.0)
+                .iter()
+                .enumerate()
+                .map(|(i, v)| v + 20.0 + (i / (c * hw)) as f32)
+                .collect();
+            let wv: Vec<f32> = random_vec(&mut r, n * hw, 1.0)
+                .iter()
+                .map(|v| v.abs() + 0.01)
+                .collect();
+            let whole = Tensor::from_f32(&ctx, &[n, c, h, w], &xv).unwrap();
+            let split = cut * c * hw;
+            let a = Tensor::from_f32(&ctx, &[cut, c, h, w], &xv[..split]).unwrap();
+            let bt = Tensor::from_f32(&ctx, &[n - cut, c, h, w], &xv[split..]).unwrap();
+            let wt = Tensor::from_f32(&ctx, &[n, hw], &wv).unwrap();
+            let (wa, wb) = (
+                wv[..cut * hw].iter().map(|&v| v as f64).sum::<f64>(),
+                wv[cut * hw..].iter().map(|&v| v as f64).sum::<f64>(),
+            );
+            let mut b = Batch::new(&ctx);
+            let (ja, jb) = (
+                instance_norm_stats(&mut b, &a, true).unwrap(),
+                instance_norm_stats(&mut b, &bt, true).unwrap(),
+            );
+            let joint = combine_stats(&mut b, &ja, cut as f64, &jb, (n - cut) as f64).unwrap();
+            let joint_whole = instance_norm_stats(&mut b, &whole, true).unwrap();
+            let (va, vb) = (
+                instance_norm_stats_weighted_from(&mut b, &a, &wt, 0).unwrap(),
+                instance_norm_stats_weighted_from(&mut b, &bt, &wt, cut).unwrap(),
+            );
+            let weighted = combine_stats(&mut b, &va, wa, &vb, wb).unwrap();
+            let weighted_whole = instance_norm_stats_weighted(&mut b, &whole, &wt).unwrap();
+            b.submit().unwrap();
+            let got = ctx
+                .read_all(&[
+                    &joint.mean,
+                    &joint.var,
+                    &joint_whole.mean,
+                    &joint_whole.var,
+                    &weighted.mean,
+                    &weighted.var,
+                    &weighted_whole.mean,
+                    &weighted_whole.var,
+                    &ja.mean,
+                    &ja.var,
+                    &jb.mean,
+                    &jb.var,
+                ])
+                .unwrap();
+            let what = format!("{n}×{c}×{h}×{w} cut {cut}");
+            assert_close(&got[0], &got[2], 0.0, 1e-6, &format!("joint mean {what}"));
+            assert_close(&got[1], &got[3], 1e-6, 1e-5, &format!("joint var {what}"));
+            assert_close(
+                &got[4],
+                &got[6],
+                0.0,
+                1e-6,
+                &format!("weighted mean {what}"),
+            );
+            assert_close(
+                &got[5],
+                &got[7],
+                1e-6,
+                1e-5,
+                &format!("weighted var {what}"),
+            );
+            let (m, v) = cpu::combine(
+                (&got[8], &got[9]),
+                cut as f64,
+                (&got[10], &got[11]),
+                (n - cut) as f64,
+            );
+            assert_close(&got[0], &m, 0.0, 1e-6, &format!("merge mean vs CPU {what}"));
+            assert_close(&got[1], &v, 1e-6, 1e-5, &format!("merge var vs CPU {what}"));
+        }
+        // Weights that do not cover the chunk's views are refused.
+        let x = Tensor::from_f32(&ctx, &[2, 1, 2, 2], &[0.0; 8]).unwrap();
+        let wt = Tensor::from_f32(&ctx, &[2, 4], &[1.0; 8]).unwrap();
+        let mut b = Batch::new(&ctx);
+        assert!(instance_norm_stats_weighted_from(&mut b, &x, &wt, 1).is_err());
+        let s = instance_norm_stats(&mut b, &x, true).unwrap();
+        assert!(combine_stats(&mut b, &s, 0.0, &s, 0.0).is_err());
     }
 
     #[test]

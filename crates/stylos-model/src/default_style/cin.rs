@@ -6,7 +6,8 @@ use std::collections::HashMap;
 use stylos_gpu::{Batch, GpuContext, Tensor};
 use stylos_nn::Activation;
 use stylos_nn::instance_norm::{
-    instance_norm_apply, instance_norm_stats, instance_norm_stats_weighted,
+    NormStats, combine_stats, instance_norm_apply, instance_norm_stats,
+    instance_norm_stats_weighted_from,
 };
 
 use super::{CIN_EPS, Result, StyleError};
@@ -31,6 +32,9 @@ pub struct VoxelWeights {
     h: usize,
     w: usize,
     levels: [Tensor; 3],
+    /// Σ of the weights of each view at each level: the weight of a chunk's statistics when
+    /// chunks of views are pooled.
+    view_sums: [Vec<f64>; 3],
 }
 
 impl VoxelWeights {
@@ -59,19 +63,24 @@ impl VoxelWeights {
         let half = pool2(&full, n, h, w);
         let quarter = pool2(&half, n, h / 2, w / 2);
         let up = |v: &[f32], s: usize| Tensor::from_f32(ctx, &[n, (h / s) * (w / s)], v);
+        let sums = |v: &[f32]| -> Vec<f64> {
+            v.chunks(v.len() / n)
+                .map(|p| p.iter().map(|&x| x as f64).sum())
+                .collect()
+        };
         Ok(Self {
             n,
             h,
             w,
             levels: [up(&full, 1)?, up(&half, 2)?, up(&quarter, 4)?],
+            view_sums: [sums(&full), sums(&half), sums(&quarter)],
         })
     }
 
-    /// The weights for feature maps of `h × w` over `n` views.
-    fn at(&self, n: usize, h: usize, w: usize) -> Result<&Tensor> {
+    /// The level (0 full, 1 half, 2 quarter) of feature maps of `h × w` over `n` views.
+    fn level(&self, n: usize, h: usize, w: usize) -> Result<usize> {
         (0..3)
             .find(|&l| n == self.n && h << l == self.h && w << l == self.w)
-            .map(|l| &self.levels[l])
             .ok_or_else(|| {
                 StyleError::Input(format!(
                     "voxel weights are for {} views of {}×{}, not {n} views at {h}×{w}",
@@ -96,37 +105,84 @@ fn pool2(v: &[f32], n: usize, h: usize, w: usize) -> Vec<f32> {
     out
 }
 
-/// `act(CIN(x))`: x normalised per channel with statistics chosen by `mode`, then scaled by γ and
-/// shifted by β (`[C]`, or `[N, C]` per view).
+/// `act(CIN(x))` of a batch of views held in chunks (`[Nk, C, h, w]` each, in view order): every chunk
+/// normalised per channel with statistics chosen by `mode`, then scaled by γ and shifted by β of its
+/// own (`[C]`, or `[Nk, C]` per view). Pooled statistics (`Scene`, `Voxel`) are taken per chunk and
+/// merged by weight, so they equal those of one unchunked batch.
 pub(crate) fn cin(
     b: &mut Batch,
-    x: &Tensor,
-    gamma: &Tensor,
-    beta: &Tensor,
+    xs: &[Tensor],
+    affine: &[(Tensor, Tensor)],
     mode: &NormMode,
     act: Activation,
-) -> Result<Tensor> {
-    let &[n, _, h, w] = x.shape() else {
+) -> Result<Vec<Tensor>> {
+    let mut shapes = Vec::new();
+    for x in xs {
+        let &[n, _, h, w] = x.shape() else {
+            return Err(StyleError::Input(format!(
+                "instance norm of a {:?} tensor",
+                x.shape()
+            )));
+        };
+        shapes.push((n, h, w));
+    }
+    if xs.is_empty() || affine.len() != xs.len() {
         return Err(StyleError::Input(format!(
-            "instance norm of a {:?} tensor",
-            x.shape()
+            "instance norm of {} chunks with {} sets of γ and β",
+            xs.len(),
+            affine.len()
         )));
+    }
+    let views: usize = shapes.iter().map(|s| s.0).sum();
+    let pooled = |b: &mut Batch, parts: Vec<(NormStats, f64)>| -> Result<NormStats> {
+        let mut parts = parts.into_iter();
+        let (mut acc, mut weight) = parts.next().expect("at least one chunk");
+        for (s, w) in parts {
+            acc = combine_stats(b, &acc, weight, &s, w)?;
+            weight += w;
+        }
+        Ok(acc)
     };
-    let stats = match mode {
-        NormMode::Image => instance_norm_stats(b, x, false)?,
-        NormMode::Scene => instance_norm_stats(b, x, true)?,
-        NormMode::Voxel(v) => instance_norm_stats_weighted(b, x, v.at(n, h, w)?)?,
+    let stats: Vec<NormStats> = match mode {
+        NormMode::Image => xs
+            .iter()
+            .map(|x| instance_norm_stats(b, x, false))
+            .collect::<Result<_, _>>()?,
+        NormMode::Scene => {
+            let mut parts = Vec::new();
+            for (x, &(n, h, w)) in xs.iter().zip(&shapes) {
+                parts.push((instance_norm_stats(b, x, true)?, (n * h * w) as f64));
+            }
+            vec![pooled(b, parts)?; xs.len()]
+        }
+        NormMode::Voxel(v) => {
+            let (mut parts, mut first) = (Vec::new(), 0);
+            for (x, &(n, h, w)) in xs.iter().zip(&shapes) {
+                let level = v.level(views, h, w)?;
+                let s = instance_norm_stats_weighted_from(b, x, &v.levels[level], first)?;
+                let weight = v.view_sums[level][first..first + n].iter().sum();
+                parts.push((s, weight));
+                first += n;
+            }
+            vec![pooled(b, parts)?; xs.len()]
+        }
     };
-    Ok(instance_norm_apply(
-        b,
-        x,
-        &stats.mean,
-        &stats.var,
-        Some(gamma),
-        Some(beta),
-        CIN_EPS,
-        act,
-    )?)
+    xs.iter()
+        .zip(&stats)
+        .zip(affine)
+        .map(|((x, s), (gamma, beta))| {
+            Ok(instance_norm_apply(
+                b,
+                x,
+                &s.mean,
+                &s.var,
+                Some(gamma),
+                Some(beta),
+                CIN_EPS,
+                act,
+            )?)
+        })
+        .collect()
 }
 
 #[cfg(test)]

@@ -10,9 +10,9 @@ use stylos_nn::resize::upsample_nearest;
 use stylos_nn::weights::WeightFile;
 
 use super::cin::{NormMode, cin};
+use super::transformer::{StyleParams, check_content, each, pairs, views_per_chunk};
 #[cfg(not(target_arch = "wasm32"))]
-use super::transformer::run_padded;
-use super::transformer::{StyleParams, check_content};
+use super::transformer::{chunk_params, run_padded};
 use super::weights::{EMBEDDED_MULTISTYLE26, Layers, embedded};
 use super::{BUILTIN_STYLES, Result, StyleError, StyleMix};
 
@@ -125,9 +125,28 @@ impl MultiStyle26 {
         mixes: &[&StyleMix],
         mode: &NormMode,
     ) -> Result<Vec<f32>> {
-        run_padded(ctx, views, n, hw, |b, x| {
-            let params = self.params(ctx, b, mixes)?;
-            self.record(b, x, &params, mode)
+        self.stylize_planar_in_chunks(ctx, views, n, hw, mixes, mode, usize::MAX)
+    }
+
+    /// [`stylize_planar`](Self::stylize_planar) with at most `max_views` views per chunk (fewer
+    /// where the adapter's binding limit needs it); pooled statistics are merged over the chunks.
+    #[cfg(not(target_arch = "wasm32"))]
+    #[allow(clippy::too_many_arguments)]
+    pub fn stylize_planar_in_chunks(
+        &self,
+        ctx: &GpuContext,
+        views: &[f32],
+        n: usize,
+        hw: (usize, usize),
+        mixes: &[&StyleMix],
+        mode: &NormMode,
+        max_views: usize,
+    ) -> Result<Vec<f32>> {
+        let (hp, wp) = (hw.0.next_multiple_of(4), hw.1.next_multiple_of(4));
+        let per_chunk = Self::views_per_chunk(ctx, hp, wp)?.min(max_views.max(1));
+        run_padded(ctx, views, n, hw, per_chunk, |b, chunks, ranges| {
+            let params = chunk_params(mixes, ranges, |m| self.params(ctx, b, m))?;
+            self.record_chunks(b, chunks, &params, mode)
         })
     }
 
@@ -139,33 +158,71 @@ impl MultiStyle26 {
         params: &StyleParams,
         mode: &NormMode,
     ) -> Result<Tensor> {
-        let n = check_content(content, "26-style network")?;
-        let mut x = content.clone();
+        let mut out = self.record_chunks(
+            b,
+            std::slice::from_ref(content),
+            std::slice::from_ref(params),
+            mode,
+        )?;
+        Ok(out.remove(0))
+    }
+
+    /// [`record`](Self::record) of a batch of views held in chunks (`[Nk, 3, H, W]` each, in view
+    /// order, with each chunk's γ and β), with pooled statistics merged over all chunks.
+    pub fn record_chunks(
+        &self,
+        b: &mut Batch,
+        chunks: &[Tensor],
+        params: &[StyleParams],
+        mode: &NormMode,
+    ) -> Result<Vec<Tensor>> {
+        let sizes = chunks
+            .iter()
+            .map(|c| check_content(c, "26-style network"))
+            .collect::<Result<Vec<_>>>()?;
+        if params.len() != chunks.len() {
+            return Err(StyleError::Input(format!(
+                "{} chunks of views with {} sets of style parameters",
+                chunks.len(),
+                params.len()
+            )));
+        }
+        let mut x = chunks.to_vec();
         let mut block_input = None;
         for (i, (l, &(name, k, stride, _, _))) in self.layers.iter().zip(&LAYERS).enumerate() {
             let input = if name.starts_with("expand.0") || name.starts_with("expand.1") {
-                upsample_nearest(b, &x, 2)?
+                each(&x, |x| Ok(upsample_nearest(b, x, 2)?))?
             } else {
                 x.clone()
             };
             let o = Conv2dOptions::new(stride, k / 2).with_mode(PadMode::Reflect);
-            let h = conv2d(b, &input, &l.w, None, &o)?;
-            let (g, beta) = params.for_batch(i, n)?;
+            let h = each(&input, |x| Ok(conv2d(b, x, &l.w, None, &o)?))?;
+            let affine = params
+                .iter()
+                .zip(&sizes)
+                .map(|(p, &n)| p.for_batch(i, n))
+                .collect::<Result<Vec<_>>>()?;
             let second_of_block = name.starts_with("res.") && name.ends_with(".1");
             let act = match name {
                 "expand.2" => Activation::Sigmoid,
                 _ if second_of_block => Activation::None,
                 _ => Activation::Relu,
             };
-            let y = cin(b, &h, &g, &beta, mode, act)?;
+            let y = cin(b, &h, &affine, mode, act)?;
             if name.starts_with("res.") && name.ends_with(".0") {
                 block_input = Some(x.clone());
             }
             x = match (second_of_block, &block_input) {
-                (true, Some(skip)) => add(b, skip, &y)?,
+                (true, Some(skip)) => pairs(skip, &y, |s, y| Ok(add(b, s, y)?))?,
                 _ => y,
             };
         }
         Ok(x)
+    }
+
+    /// How many views of `h × w` (padded size) one chunk may hold: the widest activation (32
+    /// channels at full size) must fit one storage binding.
+    pub fn views_per_chunk(ctx: &GpuContext, h: usize, w: usize) -> Result<usize> {
+        views_per_chunk(ctx, h, w, 32, "26-style network")
     }
 }

@@ -2,6 +2,8 @@
 //! five residual blocks and three expanding convs, every one of the last 13 followed by conditional
 //! instance norm whose γ and β are affine maps of the 100-d style embedding. All padding is reflect
 //! padding; the two upsamplings are nearest ×2 before the pad.
+use std::ops::Range;
+
 use stylos_gpu::{Batch, GpuContext, Tensor};
 use stylos_nn::Activation;
 use stylos_nn::conv2d::{Conv2dOptions, PadMode, conv2d};
@@ -32,6 +34,7 @@ const NORMED: [(&str, usize); 13] = [
 ];
 
 /// γ and β of each normalised layer for S styles (`[S, C]`; S = 1 is shared by all views).
+#[derive(Clone)]
 pub struct StyleParams {
     pub styles: usize,
     /// (γ, β) per layer, in network order.
@@ -175,9 +178,28 @@ impl StyleTransformer {
         styles: &[&StyleEmbedding],
         mode: &NormMode,
     ) -> Result<Vec<f32>> {
-        run_padded(ctx, views, n, hw, |b, x| {
-            let params = self.params(ctx, b, styles)?;
-            self.record(b, x, &params, mode, None)
+        self.stylize_planar_in_chunks(ctx, views, n, hw, styles, mode, usize::MAX)
+    }
+
+    /// [`stylize_planar`](Self::stylize_planar) with at most `max_views` views per chunk (fewer
+    /// where the adapter's binding limit needs it); pooled statistics are merged over the chunks.
+    #[cfg(not(target_arch = "wasm32"))]
+    #[allow(clippy::too_many_arguments)]
+    pub fn stylize_planar_in_chunks(
+        &self,
+        ctx: &GpuContext,
+        views: &[f32],
+        n: usize,
+        hw: (usize, usize),
+        styles: &[&StyleEmbedding],
+        mode: &NormMode,
+        max_views: usize,
+    ) -> Result<Vec<f32>> {
+        let (hp, wp) = (hw.0.next_multiple_of(4), hw.1.next_multiple_of(4));
+        let per_chunk = Self::views_per_chunk(ctx, hp, wp)?.min(max_views.max(1));
+        run_padded(ctx, views, n, hw, per_chunk, |b, chunks, ranges| {
+            let params = chunk_params(styles, ranges, |s| self.params(ctx, b, s))?;
+            self.record_chunks(b, chunks, &params, mode, None)
         })
     }
 
@@ -190,20 +212,55 @@ impl StyleTransformer {
         content: &Tensor,
         params: &StyleParams,
         mode: &NormMode,
-        mut trace: Option<&mut Vec<(String, Tensor)>>,
+        trace: Option<&mut Vec<(String, Tensor)>>,
     ) -> Result<Tensor> {
-        let n = check_content(content, "style transformer")?;
-        let mut keep = |name: &str, t: &Tensor| {
+        let mut out = self.record_chunks(
+            b,
+            std::slice::from_ref(content),
+            std::slice::from_ref(params),
+            mode,
+            trace,
+        )?;
+        Ok(out.remove(0))
+    }
+
+    /// [`record`](Self::record) of a batch of views held in chunks (`[Nk, 3, H, W]` each, in view
+    /// order, with the γ and β of each chunk's views): every layer runs chunk by chunk, and pooled
+    /// normalisation statistics are merged over all chunks, so the result equals one batch of all
+    /// views that would not fit one storage binding. A trace keeps the first chunk's intermediates.
+    pub fn record_chunks(
+        &self,
+        b: &mut Batch,
+        chunks: &[Tensor],
+        params: &[StyleParams],
+        mode: &NormMode,
+        mut trace: Option<&mut Vec<(String, Tensor)>>,
+    ) -> Result<Vec<Tensor>> {
+        let sizes = chunks
+            .iter()
+            .map(|c| check_content(c, "style transformer"))
+            .collect::<Result<Vec<_>>>()?;
+        if params.len() != chunks.len() {
+            return Err(StyleError::Input(format!(
+                "{} chunks of views with {} sets of style parameters",
+                chunks.len(),
+                params.len()
+            )));
+        }
+        let mut keep = |name: &str, t: &[Tensor]| {
             if let Some(v) = trace.as_deref_mut() {
-                v.push((name.to_string(), t.clone()));
+                v.push((name.to_string(), t[0].clone()));
             }
         };
         let reflect = |stride, pad| Conv2dOptions::new(stride, pad).with_mode(PadMode::Reflect);
         let relu = Activation::Relu;
-        let mut x = content.clone();
+        let conv = |b: &mut Batch, xs: &[Tensor], w, bias, o: &Conv2dOptions| {
+            each(xs, |x| Ok(conv2d(b, x, w, bias, o)?))
+        };
+        let mut x = chunks.to_vec();
         for (i, (w, bias)) in self.contract.iter().enumerate() {
             let (stride, pad) = if i == 0 { (1, 4) } else { (2, 1) };
-            x = conv2d(
+            x = conv(
                 b,
                 &x,
                 w,
@@ -215,13 +272,17 @@ impl StyleTransformer {
             }
         }
         let mut layer = 0;
-        let mut norm = |b: &mut Batch, x: &Tensor, act| -> Result<Tensor> {
-            let (g, beta) = params.for_batch(layer, n)?;
+        let mut norm = |b: &mut Batch, x: &[Tensor], act| -> Result<Vec<Tensor>> {
+            let affine = params
+                .iter()
+                .zip(&sizes)
+                .map(|(p, &n)| p.for_batch(layer, n))
+                .collect::<Result<Vec<_>>>()?;
             layer += 1;
-            cin(b, x, &g, &beta, mode, act)
+            cin(b, x, &affine, mode, act)
         };
         for (r, (w1, w2)) in self.res.iter().enumerate() {
-            let h = conv2d(b, &x, w1, None, &reflect(1, 1))?;
+            let h = conv(b, &x, w1, None, &reflect(1, 1))?;
             if r == 0 {
                 keep("res1_conv1_conv", &h);
             }
@@ -229,38 +290,83 @@ impl StyleTransformer {
             if r == 0 {
                 keep("res1_conv1_cin_relu", &h);
             }
-            let h = conv2d(b, &h, w2, None, &reflect(1, 1))?;
+            let h = conv(b, &h, w2, None, &reflect(1, 1))?;
             let h = norm(b, &h, Activation::None)?;
-            x = add(b, &x, &h)?;
+            x = pairs(&x, &h, |x, h| Ok(add(b, x, h)?))?;
         }
         keep("residual_stack_out", &x);
         for (i, w) in self.expand[..2].iter().enumerate() {
-            let up = upsample_nearest(b, &x, 2)?;
-            let h = conv2d(b, &up, w, None, &reflect(1, 1))?;
+            let up = each(&x, |x| Ok(upsample_nearest(b, x, 2)?))?;
+            let h = conv(b, &up, w, None, &reflect(1, 1))?;
             x = norm(b, &h, relu)?;
             keep(&format!("expand{}_cin_relu", i + 1), &x);
         }
-        let h = conv2d(b, &x, &self.expand[2], None, &reflect(1, 4))?;
+        let h = conv(b, &x, &self.expand[2], None, &reflect(1, 4))?;
         let logits = norm(b, &h, Activation::None)?;
         keep("expand3_cin_presigmoid", &logits);
-        Ok(stylos_nn::elementwise::activate(
-            b,
-            &logits,
-            Activation::Sigmoid,
-        )?)
+        each(&logits, |l| {
+            Ok(stylos_nn::elementwise::activate(b, l, Activation::Sigmoid)?)
+        })
+    }
+
+    /// How many views of `h × w` (padded size) one chunk may hold: the largest activation (16
+    /// channels at full size, after the second upsampling) must fit one storage binding.
+    pub fn views_per_chunk(ctx: &GpuContext, h: usize, w: usize) -> Result<usize> {
+        views_per_chunk(ctx, h, w, 16, "style transformer")
+    }
+}
+
+/// `f` applied to every chunk.
+pub(crate) fn each(
+    xs: &[Tensor],
+    mut f: impl FnMut(&Tensor) -> Result<Tensor>,
+) -> Result<Vec<Tensor>> {
+    xs.iter().map(&mut f).collect()
+}
+
+/// `f` applied to matching chunks of two activations.
+pub(crate) fn pairs(
+    a: &[Tensor],
+    b: &[Tensor],
+    mut f: impl FnMut(&Tensor, &Tensor) -> Result<Tensor>,
+) -> Result<Vec<Tensor>> {
+    a.iter().zip(b).map(|(a, b)| f(a, b)).collect()
+}
+
+/// Views of `h × w` per chunk when a network's widest activation has `channels` f32 planes at full
+/// size; an error when not even one view fits.
+pub(crate) fn views_per_chunk(
+    ctx: &GpuContext,
+    h: usize,
+    w: usize,
+    channels: usize,
+    what: &str,
+) -> Result<usize> {
+    let per_view = (channels * h * w * 4) as u64;
+    let limit = ctx.max_binding_bytes();
+    match limit / per_view.max(1) {
+        0 => Err(StyleError::Input(format!(
+            "views of {w}×{h} are too large for the {what} on this adapter: one view needs {} MiB \
+             in one buffer, the adapter allows {} MiB (use a smaller --size)",
+            per_view >> 20,
+            limit >> 20
+        ))),
+        k => Ok(k as usize),
     }
 }
 
 /// Pads `n` planar RGB views `[N, 3, h, w]` of any size (sides at least 8) on the bottom and right to
-/// a multiple of 4, runs `run` on the padded batch and crops the result back: what the networks'
-/// size rule needs, done as the original package does it.
+/// a multiple of 4 (what the networks' size rule needs, done as the original package does it),
+/// uploads them in chunks of at most `per_chunk` views, runs `run` on the chunks (with the view
+/// range of each) in one batch and crops the result back.
 #[cfg(not(target_arch = "wasm32"))]
 pub(crate) fn run_padded(
     ctx: &GpuContext,
     views: &[f32],
     n: usize,
     (h, w): (usize, usize),
-    run: impl FnOnce(&mut Batch, &Tensor) -> Result<Tensor>,
+    per_chunk: usize,
+    run: impl FnOnce(&mut Batch, &[Tensor], &[Range<usize>]) -> Result<Vec<Tensor>>,
 ) -> Result<Vec<f32>> {
     if views.len() != n * 3 * h * w || n == 0 {
         return Err(StyleError::Input(format!(
@@ -269,11 +375,48 @@ pub(crate) fn run_padded(
         )));
     }
     let (padded, hp, wp) = super::pad_to_multiple(views, 3 * n, h, w, 4)?;
-    let x = Tensor::from_f32(ctx, &[n, 3, hp, wp], &padded)?;
+    let per_view = 3 * hp * wp;
+    let ranges: Vec<Range<usize>> = (0..n)
+        .step_by(per_chunk.max(1))
+        .map(|s| s..(s + per_chunk.max(1)).min(n))
+        .collect();
+    let chunks = ranges
+        .iter()
+        .map(|r| {
+            Tensor::from_f32(
+                ctx,
+                &[r.len(), 3, hp, wp],
+                &padded[r.start * per_view..r.end * per_view],
+            )
+        })
+        .collect::<Result<Vec<_>, _>>()?;
     let mut b = Batch::new(ctx);
-    let y = run(&mut b, &x)?;
+    let ys = run(&mut b, &chunks, &ranges)?;
     b.submit()?;
-    Ok(super::crop(&y.to_f32_vec(ctx)?, 3 * n, (hp, wp), (h, w)))
+    let refs: Vec<&Tensor> = ys.iter().collect();
+    let out: Vec<f32> = ctx.read_all(&refs)?.concat();
+    Ok(super::crop(&out, 3 * n, (hp, wp), (h, w)))
+}
+
+/// The style parameters of each chunk: one set shared by all chunks when there is one style, or
+/// each chunk's own slice of per-view styles.
+pub(crate) fn chunk_params<S>(
+    styles: &[S],
+    ranges: &[Range<usize>],
+    mut params: impl FnMut(&[S]) -> Result<StyleParams>,
+) -> Result<Vec<StyleParams>> {
+    if styles.len() == 1 {
+        let p = params(styles)?;
+        return Ok(vec![p; ranges.len()]);
+    }
+    let n = ranges.last().map_or(0, |r| r.end);
+    if styles.len() != n {
+        return Err(StyleError::Input(format!(
+            "{} styles for {n} views (give one style, or one per view)",
+            styles.len()
+        )));
+    }
+    ranges.iter().map(|r| params(&styles[r.clone()])).collect()
 }
 
 /// The batch size of a valid network input `[N, 3, H, W]` (H and W multiples of 4, at least 8).
