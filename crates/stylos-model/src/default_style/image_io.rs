@@ -97,6 +97,22 @@ impl RgbImage {
         planar(&resized.into_raw(), STYLE_SIZE, STYLE_SIZE)
     }
 
+    /// The input of [`StylePredictor::features`](super::StylePredictor::features): resized
+    /// (Lanczos) so that the short side is 256, the scale the predictor sees style images at, with
+    /// both sides rounded to multiples of 32. Returns NCHW `[1, 3, h, w]` values in `[0, 1]` and
+    /// `(h, w)`.
+    pub fn feature_input(&self) -> (Vec<f32>, (usize, usize)) {
+        let scale = STYLE_SIZE as f64 / self.width.min(self.height).max(1) as f64;
+        let side = |v: usize| (((v as f64 * scale / 32.0).round() as usize).max(1)) * 32;
+        let (w, h) = (side(self.width), side(self.height));
+        if (w, h) == (self.width, self.height) {
+            return (self.to_planar(), (h, w));
+        }
+        let resized =
+            image::imageops::resize(&self.to_image(), w as u32, h as u32, FilterType::Lanczos3);
+        (planar(&resized.into_raw(), w, h), (h, w))
+    }
+
     /// NCHW `[1, 3, h, w]` values in `[0, 1]`.
     pub fn to_planar(&self) -> Vec<f32> {
         planar(&self.rgb, self.width, self.height)

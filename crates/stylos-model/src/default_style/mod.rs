@@ -24,7 +24,7 @@ pub use cin::{NormMode, VoxelWeights};
 pub use embedding::{StyleCache, StyleEmbedding, StyleMix};
 pub use image_io::{RgbImage, crop, pad_to_multiple};
 pub use multistyle::MultiStyle26;
-pub use predictor::StylePredictor;
+pub use predictor::{FEATURE_LAYERS, FeatureLayer, StylePredictor};
 pub use transformer::{StyleParams, StyleTransformer};
 pub use weights::{EMBEDDED_MULTISTYLE26, EMBEDDED_PREDICTOR, EMBEDDED_TRANSFORMER};
 

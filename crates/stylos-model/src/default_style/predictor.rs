@@ -45,6 +45,52 @@ const STAGES: [(usize, usize, usize, usize); 7] = [
     (6, 320, 1, 1),
 ];
 
+/// A layer whose activations [`StylePredictor::features`] returns.
+#[derive(Clone, Copy, Debug)]
+pub struct FeatureLayer {
+    /// The trace name (`stem_relu6`, `block{k}_out`).
+    pub name: &'static str,
+    /// The inverted-residual block it ends (`None` for the stem).
+    pub block: Option<usize>,
+    pub channels: usize,
+    /// Its downsampling factor against the input.
+    pub stride: usize,
+}
+
+/// The five feature layers of the style losses: the last activation at each resolution.
+pub const FEATURE_LAYERS: [FeatureLayer; 5] = [
+    FeatureLayer {
+        name: "stem_relu6",
+        block: None,
+        channels: 32,
+        stride: 2,
+    },
+    FeatureLayer {
+        name: "block2_out",
+        block: Some(2),
+        channels: 24,
+        stride: 4,
+    },
+    FeatureLayer {
+        name: "block5_out",
+        block: Some(5),
+        channels: 32,
+        stride: 8,
+    },
+    FeatureLayer {
+        name: "block12_out",
+        block: Some(12),
+        channels: 96,
+        stride: 16,
+    },
+    FeatureLayer {
+        name: "block15_out",
+        block: Some(15),
+        channels: 160,
+        stride: 32,
+    },
+];
+
 fn padding(stride: usize) -> Padding {
     if stride == 2 {
         Padding::new(0, 1, 0, 1)
@@ -119,13 +165,68 @@ impl StylePredictor {
                 v.push((name.to_string(), t.clone()));
             }
         };
+        let x = self.trunk(b, images, self.blocks.len(), &mut keep)?;
+        let pointwise = |act| Conv2dOptions::new(1, 0).with_activation(act);
+        let x = conv2d(
+            b,
+            &x,
+            &self.head.w,
+            Some(&self.head.b),
+            &pointwise(Activation::Relu6),
+        )?;
+        keep("head_relu6", &x);
+        // Global average pooling as a product with 1/(h·w): one small GEMM instead of a reduction
+        // workgroup per channel.
+        let &[n, c, h, w] = x.shape() else {
+            unreachable!("conv2d returns NCHW")
+        };
+        let planes = x.reshape(&[n * c, h * w])?;
+        let average = Tensor::from_f32(b.ctx(), &[1, h * w], &vec![1.0 / (h * w) as f32; h * w])?;
+        let pooled = linear(b, &planes, &average, LinearOptions::default())?.reshape(&[n, c])?;
+        keep("pooled", &pooled);
+        let v = linear(b, &pooled, &self.bottleneck, LinearOptions::default())?;
+        Ok(v.reshape(&[n, EMBEDDING_DIM])?)
+    }
+
+    /// Records the MobileNetV2 activations of `images` `[N, 3, H, W]` (values in `[0, 1]`, sides
+    /// multiples of 32) at [`FEATURE_LAYERS`]: the last output at each resolution (1/2 … 1/32), the
+    /// counterparts of the VGG layers style losses use. Returns one `[N, C, H/s, W/s]` per layer.
+    pub fn features(&self, b: &mut Batch, images: &Tensor) -> Result<Vec<Tensor>> {
+        let s = images.shape();
+        if s.len() != 4 || s[1] != 3 || s[2] == 0 || s[3] == 0 || s[2] % 32 != 0 || s[3] % 32 != 0 {
+            return Err(StyleError::Input(format!(
+                "style features take [N, 3, H, W] images with H and W multiples of 32, got {s:?}"
+            )));
+        }
+        let mut taps = Vec::new();
+        let deepest = FEATURE_LAYERS
+            .iter()
+            .filter_map(|l| l.block)
+            .max()
+            .unwrap_or(0);
+        self.trunk(b, images, deepest + 1, &mut |name: &str, t: &Tensor| {
+            if FEATURE_LAYERS.iter().any(|l| l.name == name) {
+                taps.push(t.clone());
+            }
+        })?;
+        Ok(taps)
+    }
+
+    /// Stem and the first `blocks` inverted-residual blocks; `keep` sees every block's output.
+    fn trunk(
+        &self,
+        b: &mut Batch,
+        images: &Tensor,
+        blocks: usize,
+        keep: &mut dyn FnMut(&str, &Tensor),
+    ) -> Result<Tensor> {
         let relu6 = Activation::Relu6;
         let pointwise = |act| Conv2dOptions::new(1, 0).with_activation(act);
         let mut stem = Conv2dOptions::new(2, 0).with_activation(relu6);
         stem.padding = padding(2);
         let mut x = conv2d(b, images, &self.stem.w, Some(&self.stem.b), &stem)?;
         keep("stem_relu6", &x);
-        for (k, blk) in self.blocks.iter().enumerate() {
+        for (k, blk) in self.blocks.iter().take(blocks).enumerate() {
             let input = x.clone();
             if let Some(e) = &blk.expand {
                 x = conv2d(b, &x, &e.w, Some(&e.b), &pointwise(relu6))?;
@@ -147,19 +248,7 @@ impl StylePredictor {
             }
             keep(&format!("block{k}_out"), &x);
         }
-        x = conv2d(b, &x, &self.head.w, Some(&self.head.b), &pointwise(relu6))?;
-        keep("head_relu6", &x);
-        // Global average pooling as a product with 1/(h·w): one small GEMM instead of a reduction
-        // workgroup per channel.
-        let &[n, c, h, w] = x.shape() else {
-            unreachable!("conv2d returns NCHW")
-        };
-        let planes = x.reshape(&[n * c, h * w])?;
-        let average = Tensor::from_f32(b.ctx(), &[1, h * w], &vec![1.0 / (h * w) as f32; h * w])?;
-        let pooled = linear(b, &planes, &average, LinearOptions::default())?.reshape(&[n, c])?;
-        keep("pooled", &pooled);
-        let v = linear(b, &pooled, &self.bottleneck, LinearOptions::default())?;
-        Ok(v.reshape(&[n, EMBEDDING_DIM])?)
+        Ok(x)
     }
 
     /// The embedding of one style image (centre square crop, resized to 256²). Blocking readback
