@@ -6,6 +6,10 @@
 //!
 //! * image level: statistics per view, the loss averaged over the views;
 //! * scene level: statistics over the pixels of all views pooled;
+//!
+//! both over the feature pixels whose view pixel (nearest to the feature pixel's centre) sees the
+//! scene (has depth), so that a render's empty background and a stylized view's painted one compare
+//! alike; views without depth count whole;
 //! * voxel level (3D): each feature pixel unprojected with the view's depth, fused per voxel with the
 //!   confidence softmax on the GPU (the same fusion as the Gaussians), statistics over the voxels.
 //!
@@ -161,12 +165,28 @@ pub fn style_losses(
     let n = views.len();
     let mut layers = Vec::new();
     for ((m, s), spec) in maps.iter().zip(&style.layers).zip(FEATURE_LAYERS) {
-        let image = (0..n)
-            .map(|v| Moments::of(m.channels, |c| m.plane(v, c).iter().copied()).distance(s))
+        let masks: Vec<Vec<bool>> = views.iter().map(|v| seen(m, v)).collect();
+        let masks = &masks;
+        let seen_in = |v: usize, c: usize| {
+            m.plane(v, c)
+                .iter()
+                .zip(&masks[v])
+                .filter_map(|(&x, &k)| k.then_some(x))
+        };
+        let counted: Vec<usize> = (0..n).filter(|&v| masks[v].contains(&true)).collect();
+        if counted.is_empty() {
+            return Err(PipelineError::Input(format!(
+                "style losses: no view sees the scene at layer {}",
+                spec.name
+            )));
+        }
+        let image = counted
+            .iter()
+            .map(|&v| Moments::of(m.channels, |c| seen_in(v, c)).distance(s))
             .sum::<f64>()
-            / n as f64;
+            / counted.len() as f64;
         let scene = Moments::of(m.channels, |c| {
-            (0..n).flat_map(move |v| m.plane(v, c).iter().copied())
+            counted.iter().flat_map(move |&v| seen_in(v, c))
         })
         .distance(s);
         let stride = w as f32 / m.w as f32;
@@ -204,24 +224,18 @@ fn voxel_moments(
 ) -> Result<Option<(Moments, usize)>> {
     let (mut pos, mut conf, mut feat) = (Vec::new(), Vec::new(), Vec::new());
     for (v, (view, px)) in views.iter().zip(pixels).enumerate() {
-        let (w, h) = (view.width() as usize, view.height() as usize);
         // The Gaussian (point and confidence) of each view pixel that has one.
-        let mut at = vec![None; w * h];
+        let mut at = vec![None; (view.width() * view.height()) as usize];
         for (k, &i) in px.index.iter().enumerate() {
             at[i as usize] = Some(k);
         }
-        for fy in 0..m.h {
-            let y = ((fy as f32 + 0.5) * h as f32 / m.h as f32) as usize;
-            for fx in 0..m.w {
-                let x = ((fx as f32 + 0.5) * w as f32 / m.w as f32) as usize;
-                let Some(k) = at[y.min(h - 1) * w + x.min(w - 1)] else {
-                    continue;
-                };
-                pos.extend(px.position[k]);
-                conf.push(px.confidence[k]);
-                let i = fy * m.w + fx;
-                feat.extend((0..m.channels).map(|c| m.plane(v, c)[i]));
-            }
+        for i in 0..m.h * m.w {
+            let Some(k) = at[view_pixel(m, view, i)] else {
+                continue;
+            };
+            pos.extend(px.position[k]);
+            conf.push(px.confidence[k]);
+            feat.extend((0..m.channels).map(|c| m.plane(v, c)[i]));
         }
     }
     let n = conf.len();
@@ -238,6 +252,22 @@ fn voxel_moments(
     let f = &f;
     let moments = Moments::of(c, |ch| (0..voxels).map(move |i| f[i * c + ch]));
     Ok(Some((moments, voxels)))
+}
+
+/// The view pixel nearest to the centre of feature pixel `i` of `m`.
+fn view_pixel(m: &LayerMaps, view: &ContentView, i: usize) -> usize {
+    let (w, h) = (view.width() as usize, view.height() as usize);
+    let (fy, fx) = (i / m.w, i % m.w);
+    let y = ((fy as f32 + 0.5) * h as f32 / m.h as f32) as usize;
+    let x = ((fx as f32 + 0.5) * w as f32 / m.w as f32) as usize;
+    y.min(h - 1) * w + x.min(w - 1)
+}
+
+/// Which feature pixels of `m` see the scene in `view` (all of them without depth).
+fn seen(m: &LayerMaps, view: &ContentView) -> Vec<bool> {
+    (0..m.h * m.w)
+        .map(|i| view.depth.is_none() || view.valid(view_pixel(m, view, i)))
+        .collect()
 }
 
 /// The feature maps of `images` (one size) at every layer, in chunks that fit one binding.

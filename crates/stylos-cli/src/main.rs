@@ -234,7 +234,14 @@ fn style_loss_table(
         "style losses (mean/std of MobileNetV2 features against the style image, lower is closer):"
     );
     let mut table = serde_json::Map::new();
-    let rows: [(&str, &str, &[ContentView], Option<&[stylos::scene::Rgb8]>); 4] = [
+    // (run.json key, label, views, colours replacing the views' own)
+    type Row<'a> = (
+        &'a str,
+        &'a str,
+        &'a [ContentView],
+        Option<&'a [stylos::scene::Rgb8]>,
+    );
+    let rows: [Row; 4] = [
         ("content", "content views (no style)", content, None),
         (
             "fused_at_content_cameras",

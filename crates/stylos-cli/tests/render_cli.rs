@@ -44,6 +44,59 @@ fn the_default_run_writes_every_output_and_keeps_the_style_in_3d() {
 }
 
 #[test]
+fn metrics_report_consistency_and_the_three_style_losses() {
+    let out = temp("metrics");
+    let style = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../assets/styles/swirls.png"
+    );
+    let status = render()
+        .args([
+            "--views",
+            "3",
+            "--size",
+            "64x64",
+            "--frames",
+            "3",
+            "--metrics",
+        ])
+        .args(["--style", style, "--out"])
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    let m = &run["metrics"];
+    assert!(m["orbit_renders"]["short_rmse"].as_f64().is_some(), "{m}");
+    let losses = &m["style_losses"];
+    let level = |row: &str, level: &str| {
+        losses[row][level]
+            .as_f64()
+            .unwrap_or_else(|| panic!("{row}.{level} missing: {losses}"))
+    };
+    for row in [
+        "content",
+        "fused_at_content_cameras",
+        "stylized_views",
+        "per_view_2d_baseline",
+    ] {
+        assert_eq!(losses[row]["layers"].as_array().unwrap().len(), 5);
+        for l in ["image", "scene", "voxel"] {
+            assert!(level(row, l).is_finite() && level(row, l) >= 0.0);
+        }
+    }
+    // The style arrived: the fused scene is closer to the style than the content is, at every level.
+    for l in ["image", "scene", "voxel"] {
+        assert!(
+            level("fused_at_content_cameras", l) < level("content", l),
+            "{l}: {losses}"
+        );
+    }
+    std::fs::remove_dir_all(&out).ok();
+}
+
+#[test]
 fn renders_from_content_cameras_keep_the_stylized_colours() {
     use stylos::gpu::{GpuContext, GpuOptions};
     use stylos::model::default_style::{MultiStyle26, StyleMix};

@@ -39,7 +39,10 @@ pub struct VoxelWeights {
 
 impl VoxelWeights {
     /// From one voxel id per pixel of N views of `h × w` (view-major, then row-major). `u32::MAX`
-    /// marks a pixel without a 3D point; it counts once, as in [`NormMode::Scene`].
+    /// marks a pixel without a 3D point (background); each weighs as much as an average surface
+    /// pixel (voxels / surface pixels), so the background keeps the share of the statistics it has
+    /// in [`NormMode::Scene`] and only the surface is reweighted (a weight of 1 would let the
+    /// background of an object outweigh the object many times over).
     pub fn from_ids(ctx: &GpuContext, ids: &[u32], n: usize, h: usize, w: usize) -> Result<Self> {
         if ids.len() != n * h * w || n == 0 {
             return Err(StyleError::Input(format!(
@@ -56,9 +59,15 @@ impl VoxelWeights {
         for &id in ids.iter().filter(|&&id| id != u32::MAX) {
             *counts.entry(id).or_default() += 1;
         }
+        let surface: u32 = counts.values().sum();
+        let background = if surface == 0 {
+            1.0
+        } else {
+            counts.len() as f32 / surface as f32
+        };
         let full: Vec<f32> = ids
             .iter()
-            .map(|id| counts.get(id).map_or(1.0, |&c| 1.0 / c as f32))
+            .map(|id| counts.get(id).map_or(background, |&c| 1.0 / c as f32))
             .collect();
         let half = pool2(&full, n, h, w);
         let quarter = pool2(&half, n, h / 2, w / 2);

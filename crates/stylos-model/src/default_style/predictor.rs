@@ -193,7 +193,13 @@ impl StylePredictor {
     /// counterparts of the VGG layers style losses use. Returns one `[N, C, H/s, W/s]` per layer.
     pub fn features(&self, b: &mut Batch, images: &Tensor) -> Result<Vec<Tensor>> {
         let s = images.shape();
-        if s.len() != 4 || s[1] != 3 || s[2] == 0 || s[3] == 0 || s[2] % 32 != 0 || s[3] % 32 != 0 {
+        if s.len() != 4
+            || s[1] != 3
+            || s[2] == 0
+            || s[3] == 0
+            || !s[2].is_multiple_of(32)
+            || !s[3].is_multiple_of(32)
+        {
             return Err(StyleError::Input(format!(
                 "style features take [N, 3, H, W] images with H and W multiples of 32, got {s:?}"
             )));
