@@ -400,6 +400,7 @@ pub(crate) fn run_padded(
 
 /// The style parameters of each chunk: one set shared by all chunks when there is one style, or
 /// each chunk's own slice of per-view styles.
+#[cfg(not(target_arch = "wasm32"))]
 pub(crate) fn chunk_params<S>(
     styles: &[S],
     ranges: &[Range<usize>],
