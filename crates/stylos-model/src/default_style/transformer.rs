@@ -2,6 +2,7 @@
 //! five residual blocks and three expanding convs, every one of the last 13 followed by conditional
 //! instance norm whose γ and β are affine maps of the 100-d style embedding. All padding is reflect
 //! padding; the two upsamplings are nearest ×2 before the pad.
+#[cfg(not(target_arch = "wasm32"))]
 use std::ops::Range;
 
 use stylos_gpu::{Batch, GpuContext, Tensor};
