@@ -38,7 +38,14 @@ fn time(ctx: &GpuContext, runs: usize, label: &str, run: &dyn Fn(&mut Batch) -> 
             b.submit().unwrap();
             out.to_f32_vec(ctx).unwrap();
             let mut per: BTreeMap<String, (f64, usize)> = BTreeMap::new();
-            for k in ctx.take_timings() {
+            let timings = ctx.take_timings();
+            // STYLOS_PROFILE=order: every dispatch in order, not only the sums per kernel.
+            if std::env::var("STYLOS_PROFILE").is_ok_and(|v| v == "order") {
+                for k in &timings {
+                    eprintln!("{label}: {:<60} {:>8.3} ms", k.label, k.nanos / 1e6);
+                }
+            }
+            for k in timings {
                 let e = per.entry(k.label).or_default();
                 e.0 += k.nanos / 1e6;
                 e.1 += 1;

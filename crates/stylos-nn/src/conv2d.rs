@@ -982,6 +982,40 @@ mod tests {
             case([1, 33, 8, 8], 17, (1, 1), false, z),
             case([1, 8, 2, 6], 12, (1, 1), true, z.with_groups(2)),
             case([3, 1, 2, 2], 3, (1, 1), true, z),
+            // Rows of whole vec4s: reflect pads of 1 and 4, a pad of 3 on a 4-wide row, and the
+            // predictor's bottom-right zero pad with stride 2.
+            case(
+                [1, 5, 12, 16],
+                8,
+                (3, 3),
+                true,
+                Conv2dOptions::new(1, 1).with_mode(r),
+            ),
+            case(
+                [2, 3, 20, 24],
+                8,
+                (9, 9),
+                true,
+                Conv2dOptions::new(1, 4).with_mode(r),
+            ),
+            case(
+                [1, 2, 6, 4],
+                3,
+                (7, 7),
+                false,
+                Conv2dOptions::new(1, 3).with_mode(r),
+            ),
+            case(
+                [1, 4, 8, 12],
+                6,
+                (3, 3),
+                true,
+                Conv2dOptions {
+                    stride: (2, 2),
+                    padding: Padding::new(0, 1, 0, 1),
+                    ..z
+                },
+            ),
             // Fewer items than a workgroup, with 64 not a multiple of the items.
             case([2, 6, 5, 9], 50, (3, 3), true, Conv2dOptions::new(2, 1)),
             case(

@@ -45,8 +45,16 @@ pub fn instance_norm_stats(b: &mut Batch, x: &Tensor, joint: bool) -> Result<Nor
     let groups = shape.iter().product::<usize>();
     let mean = Tensor::zeros(b.ctx(), &shape, DType::F32)?;
     let var = Tensor::zeros(b.ctx(), &shape, DType::F32)?;
-    let k = b.ctx().kernel("nn/instance_norm.wgsl", "stats", &[])?;
-    let params = Params::new().u(c).u(hw).u(segs).u(groups);
+    // Planes of whole vec4s take one pass of vec4 loads.
+    let (k, units) = if hw.is_multiple_of(4) {
+        let k = b
+            .ctx()
+            .kernel("nn/instance_norm_stats4.wgsl", "stats4", &[])?;
+        (k, hw / 4)
+    } else {
+        (b.ctx().kernel("nn/instance_norm.wgsl", "stats", &[])?, hw)
+    };
+    let params = Params::new().u(c).u(units).u(segs).u(groups);
     b.dispatch(
         &k,
         params.bytes(),
@@ -424,6 +432,9 @@ mod tests {
                 .iter()
                 .map(|v| v + 100.0)
                 .collect();
+            let mut xv = xv;
+            // An outlying first element (a shift taken from it alone would cost accuracy).
+            xv[0] = 0.0;
             let xt = Tensor::from_f32(&ctx, s, &xv).unwrap();
             for joint in [false, true] {
                 let st = instance_norm_stats(&mut batch, &xt, joint).unwrap();
