@@ -3,6 +3,8 @@
 // ([C]) or per image-channel ([N, C]).
 @group(0) @binding(1) var<storage, read> x: array<f32>;
 @group(0) @binding(6) var<storage, read_write> out: array<f32>;
+// Added after the activation when the flags say so (a placeholder otherwise).
+@group(0) @binding(7) var<storage, read> residual: array<f32>;
 
 // Each workgroup covers 1024 elements of one plane (4 per invocation), so the per-plane factors are
 // computed once per 4 elements.
@@ -19,10 +21,15 @@ fn affine(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u,
     for (var k = 0u; k < 4u; k++) {
         let i = chunk * 1024u + k * 256u + li;
         if (i < p.hw) {
-            out[base + i] = activate(fma(x[base + i] - f.x, f.y, f.z), p.act);
+            var v = activate(fma(x[base + i] - f.x, f.y, f.z), ACT);
+            if ((p.flags & HAS_RESIDUAL) != 0u) {
+                v += residual[base + i];
+            }
+            out[base + i] = v;
         }
     }
 }
 
+//!include nn/channel_affine/params.part.wgsl
 //!include nn/channel_affine/factors.part.wgsl
 //!include nn/common/activation.wgsl

@@ -8,6 +8,8 @@ struct Params {
     act: u32, total: u32, _p0: u32, _p1: u32,
 }
 @group(0) @binding(0) var<uniform> p: Params;
+// The activation as a pipeline constant: on lavapipe a switch on a uniform value runs every case.
+override ACT: u32 = 0u;
 @group(0) @binding(1) var<storage, read> x: array<f32>;
 // [cout][cin / groups][kh][kw]
 @group(0) @binding(2) var<storage, read> wt: array<f32>;
@@ -66,7 +68,7 @@ fn conv2d(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u,
     if (p.has_bias != 0u) {
         acc += bias[co];
     }
-    out[i] = activate(acc, p.act);
+    out[i] = activate(acc, ACT);
 }
 
 //!include nn/common/activation.wgsl

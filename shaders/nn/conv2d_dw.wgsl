@@ -8,6 +8,8 @@ struct Params {
     act: u32, _p0: u32, _p1: u32, _p2: u32,
 }
 @group(0) @binding(0) var<uniform> p: Params;
+// The activation as a pipeline constant: on lavapipe a switch on a uniform value runs every case.
+override ACT: u32 = 0u;
 // [n][cin][hp][wp], padding already applied.
 @group(0) @binding(1) var<storage, read> xp: array<f32>;
 // [cout][cin_g][kh][kw]
@@ -20,7 +22,7 @@ const WG: u32 = 64u;
 fn store4(base: u32, x0: u32, v: vec4f, b: f32) {
     for (var j = 0u; j < 4u; j++) {
         if (x0 + j < p.wo) {
-            out[base + x0 + j] = activate(v[j] + b, p.act);
+            out[base + x0 + j] = activate(v[j] + b, ACT);
         }
     }
 }

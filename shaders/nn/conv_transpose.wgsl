@@ -8,6 +8,8 @@ struct Params {
     wo: u32, has_bias: u32, act: u32, plane: u32,
 }
 @group(0) @binding(0) var<uniform> p: Params;
+// The activation as a pipeline constant: on lavapipe a switch on a uniform value runs every case.
+override ACT: u32 = 0u;
 // [n][cin][h][wr] as vec4s (wr = w, or w rounded up so that a plane is whole vec4s)
 @group(0) @binding(1) var<storage, read> x: array<vec4f>;
 // [k * k][ncob][cin][16]
@@ -25,7 +27,7 @@ fn store4(base: u32, pix0: u32, v: vec4f, b: f32) {
         let y = pix / p.wr;
         let xx = pix % p.wr;
         if (pix < p.plane && xx < p.w) {
-            out[base + y * p.k * p.wo + xx * p.k] = activate(v[j] + b, p.act);
+            out[base + y * p.k * p.wo + xx * p.k] = activate(v[j] + b, ACT);
         }
     }
 }

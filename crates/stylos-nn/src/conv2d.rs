@@ -18,6 +18,7 @@
 //! a single padded image would not fit a binding.
 use stylos_gpu::{Batch, DType, GpuError, Grid, Result, Tensor};
 
+use crate::instance_norm::{ChannelAffine, channel_affine};
 use crate::{activation::Activation, params::Params};
 
 /// How padded positions are filled.
@@ -156,6 +157,11 @@ const POINTWISE_P: usize = 8;
 /// Invocations per workgroup of every blocked kernel.
 const TILE_WG: usize = 64;
 
+/// The `ACT` pipeline constant of the kernels that fuse an activation.
+pub(crate) fn act_constant(act: Activation) -> [(&'static str, f64); 1] {
+    [("ACT", act.code() as f64)]
+}
+
 /// Validated sizes of one convolution.
 #[derive(Clone, Copy, Debug)]
 struct Shape {
@@ -198,6 +204,17 @@ impl Shape {
 }
 
 fn check(x: &Tensor, weight: &Tensor, bias: Option<&Tensor>, o: &Conv2dOptions) -> Result<Shape> {
+    check_scaled(x, 1, weight, bias, o)
+}
+
+/// As [`check`] for the input `x` upsampled by `up`.
+fn check_scaled(
+    x: &Tensor,
+    up: usize,
+    weight: &Tensor,
+    bias: Option<&Tensor>,
+    o: &Conv2dOptions,
+) -> Result<Shape> {
     x.expect_dtype(DType::F32, "conv2d input")?;
     weight.expect_dtype(DType::F32, "conv2d weight")?;
     let (&[n, cin, h, w], &[cout, cin_g, kh, kw]) = (x.shape(), weight.shape()) else {
@@ -216,7 +233,80 @@ fn check(x: &Tensor, weight: &Tensor, bias: Option<&Tensor>, o: &Conv2dOptions) 
             )));
         }
     }
-    Shape::new([n, cin, h, w], [cout, cin_g, kh, kw], o)
+    Shape::new([n, cin, h * up, w * up], [cout, cin_g, kh, kw], o)
+}
+
+/// How a conv's input is made from the tensor it is given, inside the padding pass so that it is
+/// never stored on its own: `up(act(affine(x)) + residual)`.
+#[derive(Clone, Copy, Default)]
+pub struct InputTransform<'a> {
+    /// Instance norm, scale, shift, activation and residual, per channel (see [`ChannelAffine`]).
+    pub affine: ChannelAffine<'a>,
+    /// Nearest upsampling factor, 1 or 2 (0 counts as 1).
+    pub upsample: usize,
+}
+
+impl InputTransform<'_> {
+    fn up(&self) -> usize {
+        self.upsample.max(1)
+    }
+}
+
+/// `act(conv(T(x), weight) + bias)` with `T` the input transform: a conv on the normalised,
+/// activated, residual-added and upsampled `x` without a pass that stores `T(x)`. Kernels that take
+/// no padded copy fall back to computing `T(x)` first.
+pub fn conv2d_transformed(
+    b: &mut Batch,
+    x: &Tensor,
+    t: &InputTransform,
+    weight: &Tensor,
+    bias: Option<&Tensor>,
+    o: &Conv2dOptions,
+) -> Result<Tensor> {
+    conv2d_transformed_with_path(b, x, t, weight, bias, o, ConvPath::Auto)
+}
+
+/// [`conv2d_transformed`] with the kernel chosen by the caller (for tests).
+#[doc(hidden)]
+pub fn conv2d_transformed_with_path(
+    b: &mut Batch,
+    x: &Tensor,
+    t: &InputTransform,
+    weight: &Tensor,
+    bias: Option<&Tensor>,
+    o: &Conv2dOptions,
+    path: ConvPath,
+) -> Result<Tensor> {
+    let up = t.up();
+    if up > 2 {
+        return Err(GpuError::Shape(format!(
+            "conv input upsampling by {up}: only 1 or 2"
+        )));
+    }
+    t.affine.flags(x)?;
+    if up == 1 && t.affine.is_identity() {
+        return conv2d_with_path(b, x, weight, bias, o, path);
+    }
+    let s = check_scaled(x, up, weight, bias, o)?;
+    let out = Tensor::zeros(b.ctx(), &[s.n, s.cout, s.ho, s.wo], DType::F32)?;
+    if s.n == 0 {
+        return Ok(out);
+    }
+    let limit = b.ctx().max_binding_bytes();
+    if path != ConvPath::General
+        && conv_padded(b, x, Some(t), weight, bias, o, &s, &out, limit, path)?
+    {
+        return Ok(out);
+    }
+    // No padded copy: the transform as passes of its own.
+    let mut y = x.clone();
+    if !t.affine.is_identity() {
+        y = channel_affine(b, &y, &t.affine)?;
+    }
+    if up == 2 {
+        y = crate::resize::upsample_nearest(b, &y, 2)?;
+    }
+    conv2d_with_path(b, &y, weight, bias, o, path)
 }
 
 /// `act(conv(x, weight) + bias)`. `x` is `[N, C_in, H, W]`, `weight` `[C_out, C_in/groups, kh, kw]`,
@@ -261,7 +351,7 @@ fn conv2d_impl(
     }
     let done = path != ConvPath::General
         && (conv_pointwise(b, x, weight, bias, o, &s, &out)?
-            || conv_padded(b, x, weight, bias, o, &s, &out, chunk_limit, path)?);
+            || conv_padded(b, x, None, weight, bias, o, &s, &out, chunk_limit, path)?);
     if !done {
         conv_general(b, x, weight, bias, o, &s, &out)?;
     }
@@ -277,7 +367,9 @@ fn conv_general(
     s: &Shape,
     out: &Tensor,
 ) -> Result<()> {
-    let k = b.ctx().kernel("nn/conv2d.wgsl", "conv2d", &[])?;
+    let k = b
+        .ctx()
+        .kernel("nn/conv2d.wgsl", "conv2d", &act_constant(o.activation))?;
     let total = out.numel();
     let params = Params::new()
         .u(s.cin)
@@ -406,7 +498,9 @@ fn conv_pointwise(
         return Ok(false);
     }
     let packed = pack_weights(b, weight, o.groups, POINTWISE_M)?;
-    let k = b.ctx().kernel("nn/conv2d_1x1.wgsl", "conv1x1", &[])?;
+    let k = b
+        .ctx()
+        .kernel("nn/conv2d_1x1.wgsl", "conv1x1", &act_constant(o.activation))?;
     let items = hw.div_ceil(POINTWISE_P);
     let params = Params::new()
         .u(s.cin)
@@ -434,9 +528,11 @@ fn conv_pointwise(
 
 /// Copies images `n0..n0 + count` of `x` into `dst`, `[count, C, hp, wp]`, with `pad` on the sides (zero
 /// or reflected) and zeros past the padded extent.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn pad_images(
     b: &mut Batch,
     x: &Tensor,
+    transform: Option<&InputTransform>,
     dst: &Tensor,
     n0: usize,
     count: usize,
@@ -450,6 +546,9 @@ pub(crate) fn pad_images(
             dst.shape()
         )));
     };
+    if let Some(t) = transform {
+        return pad_transformed(b, x, t, dst, n0, count, pad, mode);
+    }
     // One invocation per 8 elements of a padded row.
     let total = count * c * hp * wp.div_ceil(8);
     let k = b.ctx().kernel("nn/conv2d_pad.wgsl", "pad", &[])?;
@@ -470,6 +569,57 @@ pub(crate) fn pad_images(
         &k,
         params.bytes(),
         &[x, dst],
+        Grid::cover(total as u64, 256),
+    )
+}
+
+/// [`pad_images`] writing `T(x)` (see [`InputTransform`]) into the padded buffer.
+#[allow(clippy::too_many_arguments)]
+fn pad_transformed(
+    b: &mut Batch,
+    x: &Tensor,
+    t: &InputTransform,
+    dst: &Tensor,
+    n0: usize,
+    count: usize,
+    pad: Padding,
+    mode: PadMode,
+) -> Result<()> {
+    let (&[_, c, hs, ws], &[_, _, hp, wp]) = (x.shape(), dst.shape()) else {
+        return Err(GpuError::Shape("padding needs NCHW tensors".into()));
+    };
+    let up = t.up();
+    let (h, w) = (hs * up, ws * up);
+    let flags = t.affine.flags(x)?;
+    let total = count * c * hp * wp.div_ceil(8);
+    let k = b.ctx().kernel(
+        "nn/conv2d_pad_transform.wgsl",
+        "pad_transform",
+        &[("ACT", t.affine.act.code() as f64)],
+    )?;
+    let params = Params::new()
+        .u(c)
+        .u(h)
+        .u(w)
+        .u(hp)
+        .u(wp)
+        .u(pad.top)
+        .u(pad.left)
+        .u(h + pad.top + pad.bottom)
+        .u(w + pad.left + pad.right)
+        .u((mode == PadMode::Reflect) as usize)
+        .u(n0)
+        .u(total)
+        .u(up.trailing_zeros() as usize)
+        .u(flags as usize)
+        .u(t.affine.act.code() as usize)
+        .f(t.affine.eps);
+    let placeholder = b.ctx().placeholder();
+    let [m, v, s, sh, r] = t.affine.bindings(&placeholder);
+    b.dispatch(
+        &k,
+        params.bytes(),
+        &[x, m, v, s, sh, dst, r],
         Grid::cover(total as u64, 256),
     )
 }
@@ -556,6 +706,7 @@ impl Geometry {
 fn conv_padded(
     b: &mut Batch,
     x: &Tensor,
+    transform: Option<&InputTransform>,
     weight: &Tensor,
     bias: Option<&Tensor>,
     o: &Conv2dOptions,
@@ -601,12 +752,13 @@ fn conv_padded(
         pack_weights(b, weight, o.groups, m)?
     };
 
+    let act = act_constant(o.activation);
     let conv = match kind {
         Padded::Tiled3x3 if subgroup => {
-            ctx.kernel("nn/conv2d_3x3_subgroup.wgsl", "conv3x3_subgroup", &[])?
+            ctx.kernel("nn/conv2d_3x3_subgroup.wgsl", "conv3x3_subgroup", &act)?
         }
-        Padded::Tiled3x3 => ctx.kernel("nn/conv2d_3x3.wgsl", "conv3x3", &[])?,
-        Padded::Blocked => ctx.kernel("nn/conv2d_blocked.wgsl", "conv_blocked", &[])?,
+        Padded::Tiled3x3 => ctx.kernel("nn/conv2d_3x3.wgsl", "conv3x3", &act)?,
+        Padded::Blocked => ctx.kernel("nn/conv2d_blocked.wgsl", "conv_blocked", &act)?,
         Padded::Row9 => {
             let m = row9_block(cout_g).0;
             let (file, entry) = if subgroup {
@@ -617,9 +769,9 @@ fn conv_padded(
             } else {
                 ("nn/conv2d_row9.wgsl", format!("conv_row9_m{m}"))
             };
-            ctx.kernel(file, &entry, &[])?
+            ctx.kernel(file, &entry, &act)?
         }
-        Padded::PerChannel => ctx.kernel("nn/conv2d_dw.wgsl", "conv_dw", &[])?,
+        Padded::PerChannel => ctx.kernel("nn/conv2d_dw.wgsl", "conv_dw", &act)?,
     };
     let placeholder = ctx.placeholder();
     let bias_t = bias.unwrap_or(&placeholder);
@@ -629,7 +781,7 @@ fn conv_padded(
     let mut n0 = 0;
     while n0 < s.n {
         let nc = chunk.min(s.n - n0);
-        pad_images(b, x, &padded, n0, nc, o.padding, o.mode)?;
+        pad_images(b, x, transform, &padded, n0, nc, o.padding, o.mode)?;
         let (params, groups) = match kind {
             Padded::Tiled3x3 => (
                 Params::new()
@@ -1102,6 +1254,152 @@ mod tests {
             )
             .is_err()
         );
+    }
+
+    #[test]
+    fn transformed_inputs_match_the_cpu_reference() {
+        // conv(up(act(norm(x)·γ + β) + residual)) on the padded kernels (3×3 tiled, 9×9 rows,
+        // stride-2 blocked) and on the general kernel's fallback, against the CPU ops in turn.
+        use crate::instance_norm::cpu as norm_cpu;
+        let ctx = test_ctx();
+        let mut r = rng(77);
+        let rf = PadMode::Reflect;
+        let cases: [([usize; 4], usize, usize, Conv2dOptions, usize, bool, bool); 6] = [
+            (
+                [2, 4, 6, 8],
+                5,
+                3,
+                Conv2dOptions::new(1, 1).with_mode(rf),
+                1,
+                true,
+                false,
+            ),
+            (
+                [1, 3, 5, 7],
+                8,
+                3,
+                Conv2dOptions::new(1, 1).with_mode(rf),
+                2,
+                false,
+                true,
+            ),
+            (
+                [2, 8, 6, 6],
+                3,
+                9,
+                Conv2dOptions::new(1, 4).with_mode(rf),
+                2,
+                false,
+                true,
+            ),
+            (
+                [1, 6, 9, 10],
+                4,
+                9,
+                Conv2dOptions::new(1, 4).with_mode(rf),
+                1,
+                true,
+                true,
+            ),
+            (
+                [1, 5, 8, 9],
+                6,
+                3,
+                Conv2dOptions::new(2, 1).with_mode(rf),
+                1,
+                true,
+                false,
+            ),
+            ([1, 2, 4, 4], 3, 3, Conv2dOptions::new(1, 1), 2, true, true),
+        ];
+        for path in [ConvPath::Auto, ConvPath::General] {
+            let mut batch = Batch::new(&ctx);
+            let mut pending = Vec::new();
+            for (xs, cout, k, o, up, per_image, residual) in cases {
+                let [n, c, h, w] = xs;
+                let xv = random_vec(&mut r, n * c * h * w, 1.0);
+                let rv = random_vec(&mut r, n * c * h * w, 1.0);
+                let wv = random_vec(&mut r, cout * c * k * k, 0.3);
+                let pc = if per_image { n * c } else { c };
+                let scale: Vec<f32> = random_vec(&mut r, pc, 0.5)
+                    .iter()
+                    .map(|v| v + 1.0)
+                    .collect();
+                let shift = random_vec(&mut r, pc, 0.5);
+                let (mean, var) = norm_cpu::stats(&xv, n, c, false);
+                let up_t = |v: &[f32], s: &[usize]| Tensor::from_f32(&ctx, s, v).unwrap();
+                let ps: Vec<usize> = if per_image { vec![n, c] } else { vec![c] };
+                let (xt, rt, wt) = (up_t(&xv, &xs), up_t(&rv, &xs), up_t(&wv, &[cout, c, k, k]));
+                let (mt, vt) = (up_t(&mean, &[n, c]), up_t(&var, &[n, c]));
+                let (st, bt) = (up_t(&scale, &ps), up_t(&shift, &ps));
+                let act = if residual {
+                    Activation::None
+                } else {
+                    Activation::Relu
+                };
+                let t = InputTransform {
+                    affine: ChannelAffine {
+                        stats: Some((&mt, &vt)),
+                        scale: Some(&st),
+                        shift: Some(&bt),
+                        eps: 1e-5,
+                        act,
+                        residual: residual.then_some(&rt),
+                    },
+                    upsample: up,
+                };
+                let y =
+                    conv2d_transformed_with_path(&mut batch, &xt, &t, &wt, None, &o, path).unwrap();
+                // CPU: affine, residual, upsample, conv.
+                let mut tx = norm_cpu::affine(
+                    &xv,
+                    n,
+                    c,
+                    Some((&mean, &var)),
+                    Some(&scale),
+                    Some(&shift),
+                    1e-5,
+                    act,
+                );
+                if residual {
+                    tx.iter_mut().zip(&rv).for_each(|(a, b)| *a += b);
+                }
+                let (hu, wu) = (h * up, w * up);
+                let upsampled: Vec<f32> = (0..n * c * hu * wu)
+                    .map(|i| {
+                        let (pl, y, x) = (i / (hu * wu), i / wu % hu, i % wu);
+                        tx[(pl * h + y / up) * w + x / up]
+                    })
+                    .collect();
+                let want = cpu::conv2d(&upsampled, [n, c, hu, wu], &wv, [cout, c, k, k], None, &o);
+                pending.push((y, want, format!("{xs:?} k{k} up {up} {o:?} {path:?}")));
+            }
+            batch.submit().unwrap();
+            let outs: Vec<&Tensor> = pending.iter().map(|p| &p.0).collect();
+            let got = ctx.read_all(&outs).unwrap();
+            for (g, (_, want, what)) in got.iter().zip(&pending) {
+                assert_close(g, want, 1e-4, 1e-4, what);
+            }
+        }
+        // Upsampling by 3 and a residual of another shape are refused.
+        let mut b = Batch::new(&ctx);
+        let x = Tensor::zeros(&ctx, &[1, 2, 4, 4], DType::F32).unwrap();
+        let wt = Tensor::zeros(&ctx, &[2, 2, 3, 3], DType::F32).unwrap();
+        let o = Conv2dOptions::new(1, 1);
+        let t = InputTransform {
+            upsample: 3,
+            ..Default::default()
+        };
+        assert!(conv2d_transformed(&mut b, &x, &t, &wt, None, &o).is_err());
+        let other = Tensor::zeros(&ctx, &[1, 2, 4, 5], DType::F32).unwrap();
+        let t = InputTransform {
+            affine: ChannelAffine {
+                residual: Some(&other),
+                ..Default::default()
+            },
+            upsample: 1,
+        };
+        assert!(conv2d_transformed(&mut b, &x, &t, &wt, None, &o).is_err());
     }
 
     #[test]

@@ -106,7 +106,11 @@ fn conv_transpose_impl(
     } else {
         Some(Tensor::zeros(ctx, &[chunk, cin, h, wr], DType::F32)?)
     };
-    let kernel = ctx.kernel("nn/conv_transpose.wgsl", "conv_transpose", &[])?;
+    let kernel = ctx.kernel(
+        "nn/conv_transpose.wgsl",
+        "conv_transpose",
+        &crate::conv2d::act_constant(act),
+    )?;
     let placeholder = ctx.placeholder();
     let bias_t = bias.unwrap_or(&placeholder);
     let plane = h * wr;
@@ -116,7 +120,7 @@ fn conv_transpose_impl(
         let nc = chunk.min(n - n0);
         let input = match &padded {
             Some(p) => {
-                pad_images(b, x, p, n0, nc, Padding::default(), PadMode::Zero)?;
+                pad_images(b, x, None, p, n0, nc, Padding::default(), PadMode::Zero)?;
                 p
             }
             None => x,

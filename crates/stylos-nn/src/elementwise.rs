@@ -7,7 +7,11 @@ use crate::{activation::Activation, params::Params};
 pub fn activate(b: &mut Batch, x: &Tensor, act: Activation) -> Result<Tensor> {
     x.expect_dtype(DType::F32, "activation input")?;
     let out = Tensor::zeros(b.ctx(), x.shape(), DType::F32)?;
-    let k = b.ctx().kernel("nn/elementwise.wgsl", "unary", &[])?;
+    let k = b.ctx().kernel(
+        "nn/elementwise.wgsl",
+        "unary",
+        &crate::conv2d::act_constant(act),
+    )?;
     let n = x.numel();
     b.dispatch(
         &k,

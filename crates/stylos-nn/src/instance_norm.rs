@@ -175,6 +175,7 @@ pub fn combine_stats(
 const NORMALIZE: u32 = 1;
 const HAS_SCALE: u32 = 2;
 const HAS_SHIFT: u32 = 4;
+const HAS_RESIDUAL: u32 = 8;
 const PER_IMAGE_MEAN: u32 = 16;
 
 /// Flag bit for a per-channel operand: 0 when `[C]`, `per_image` when `[N, C]`.
@@ -192,6 +193,83 @@ fn per_image_flag(t: &Tensor, n: usize, c: usize, per_image: u32, what: &str) ->
     }
 }
 
+/// The per-channel operands of a channel affine: `act((x − mean) · rsqrt(var + eps) · scale + shift)
+/// + residual`, each optional (see [`instance_norm_apply`]).
+#[derive(Clone, Copy, Default)]
+pub struct ChannelAffine<'a> {
+    /// (mean, variance): normalise first.
+    pub stats: Option<(&'a Tensor, &'a Tensor)>,
+    pub scale: Option<&'a Tensor>,
+    pub shift: Option<&'a Tensor>,
+    pub eps: f32,
+    pub act: Activation,
+    /// Added after the activation; the shape of the input.
+    pub residual: Option<&'a Tensor>,
+}
+
+impl<'a> ChannelAffine<'a> {
+    /// The kernels' flag word for an input `x`, after checking every operand's shape.
+    pub(crate) fn flags(&self, x: &Tensor) -> Result<u32> {
+        let (n, c, _) = nc_hw(x, "channel affine input")?;
+        let mut flags = 0;
+        // Bits 4..7 mark mean, var, scale, shift as per image-channel.
+        for (i, (what, t)) in self.operands().iter().enumerate() {
+            if let Some(t) = t {
+                flags |= per_image_flag(t, n, c, PER_IMAGE_MEAN << i, what)?;
+            }
+        }
+        if self.stats.is_some() {
+            flags |= NORMALIZE;
+        }
+        if self.scale.is_some() {
+            flags |= HAS_SCALE;
+        }
+        if self.shift.is_some() {
+            flags |= HAS_SHIFT;
+        }
+        if let Some(r) = self.residual {
+            r.expect_dtype(DType::F32, "residual")?;
+            if r.shape() != x.shape() {
+                return Err(GpuError::Shape(format!(
+                    "residual {:?} does not match input {:?}",
+                    r.shape(),
+                    x.shape()
+                )));
+            }
+            flags |= HAS_RESIDUAL;
+        }
+        Ok(flags)
+    }
+
+    /// (what, tensor) of mean, variance, scale, shift.
+    fn operands(&self) -> [(&'static str, Option<&'a Tensor>); 4] {
+        [
+            ("mean", self.stats.map(|s| s.0)),
+            ("variance", self.stats.map(|s| s.1)),
+            ("scale", self.scale),
+            ("shift", self.shift),
+        ]
+    }
+
+    /// The mean, variance, scale, shift and residual tensors to bind (placeholders for absent ones).
+    pub(crate) fn bindings(&self, placeholder: &'a Tensor) -> [&'a Tensor; 5] {
+        let [m, v, s, t] = self.operands().map(|(_, t)| t.unwrap_or(placeholder));
+        [m, v, s, t, self.residual.unwrap_or(placeholder)]
+    }
+
+    /// Nothing to do: no operand and no activation.
+    pub fn is_identity(&self) -> bool {
+        self.operands().iter().all(|o| o.1.is_none())
+            && self.residual.is_none()
+            && self.act == Activation::None
+    }
+}
+
+/// Records `act(affine(x)) + residual` as its own pass.
+pub fn channel_affine(b: &mut Batch, x: &Tensor, t: &ChannelAffine) -> Result<Tensor> {
+    affine_with(b, x, t)
+}
+
 #[allow(clippy::too_many_arguments)]
 fn affine(
     b: &mut Batch,
@@ -202,30 +280,22 @@ fn affine(
     eps: f32,
     act: Activation,
 ) -> Result<Tensor> {
+    let t = ChannelAffine {
+        stats,
+        scale,
+        shift,
+        eps,
+        act,
+        residual: None,
+    };
+    affine_with(b, x, &t)
+}
+
+fn affine_with(b: &mut Batch, x: &Tensor, t: &ChannelAffine) -> Result<Tensor> {
     let (n, c, hw) = nc_hw(x, "channel affine input")?;
     let placeholder = b.ctx().placeholder();
-    let mut flags = 0;
-    // Bits 4..7 mark mean, var, scale, shift as per image-channel.
-    let operands = [
-        ("mean", stats.map(|s| s.0)),
-        ("variance", stats.map(|s| s.1)),
-        ("scale", scale),
-        ("shift", shift),
-    ];
-    for (i, (what, t)) in operands.iter().enumerate() {
-        if let Some(t) = t {
-            flags |= per_image_flag(t, n, c, PER_IMAGE_MEAN << i, what)?;
-        }
-    }
-    if stats.is_some() {
-        flags |= NORMALIZE;
-    }
-    if scale.is_some() {
-        flags |= HAS_SCALE;
-    }
-    if shift.is_some() {
-        flags |= HAS_SHIFT;
-    }
+    let flags = t.flags(x)?;
+    let (eps, act) = (t.eps, t.act);
     let out = Tensor::zeros(b.ctx(), x.shape(), DType::F32)?;
     let planes = n * c;
     if planes == 0 || hw == 0 {
@@ -236,9 +306,17 @@ fn affine(
     let units = if vec4 { hw / 4 } else { hw };
     let chunks = units.div_ceil(APPLY_CHUNK);
     let k = if vec4 {
-        b.ctx().kernel("nn/channel_affine4.wgsl", "affine4", &[])?
+        b.ctx().kernel(
+            "nn/channel_affine4.wgsl",
+            "affine4",
+            &crate::conv2d::act_constant(act),
+        )?
     } else {
-        b.ctx().kernel("nn/channel_affine.wgsl", "affine", &[])?
+        b.ctx().kernel(
+            "nn/channel_affine.wgsl",
+            "affine",
+            &crate::conv2d::act_constant(act),
+        )?
     };
     let params = Params::new()
         .u(c)
@@ -248,11 +326,11 @@ fn affine(
         .u(flags as usize)
         .u(act.code() as usize)
         .f(eps);
-    let [m, v, s, t] = operands.map(|(_, t)| t.unwrap_or(&placeholder));
+    let [m, v, s, sh, r] = t.bindings(&placeholder);
     b.dispatch(
         &k,
         params.bytes(),
-        &[x, m, v, s, t, &out],
+        &[x, m, v, s, sh, &out, r],
         Grid::linear((planes * chunks) as u64),
     )?;
     Ok(out)

@@ -102,10 +102,14 @@ pub fn linear(b: &mut Batch, x: &Tensor, w: &Tensor, opts: LinearOptions) -> Res
         .u(w_batch_stride)
         .u(0);
 
+    const SMALL_OUTPUT: usize = 8192;
     let eight_wide =
         ctx.caps.subgroups && ctx.caps.subgroup_min_size == 8 && ctx.caps.subgroup_max_size == 8;
     let kernel = match opts.kernel {
         GemmKernel::Auto if !k.is_multiple_of(4) => GemmKernel::AnyK,
+        // A few outputs (style heads, GEMV): one invocation per output beats a tile mostly empty
+        // (the subgroup kernel's 32 × 512 tile costs 0.27 ms on lavapipe for a [1, 100] × [100, 32]).
+        GemmKernel::Auto if m * n * batches <= SMALL_OUTPUT => GemmKernel::AnyK,
         GemmKernel::Auto if eight_wide => GemmKernel::Subgroup,
         GemmKernel::Auto => GemmKernel::Tiled,
         GemmKernel::Subgroup if !eight_wide => {

@@ -5,8 +5,9 @@ use std::collections::HashMap;
 
 use stylos_gpu::{Batch, GpuContext, Tensor};
 use stylos_nn::Activation;
+use stylos_nn::conv2d::{Conv2dOptions, InputTransform, conv2d_transformed};
 use stylos_nn::instance_norm::{
-    NormStats, combine_stats, instance_norm_apply, instance_norm_stats,
+    ChannelAffine, NormStats, channel_affine, combine_stats, instance_norm_stats,
     instance_norm_stats_weighted_from,
 };
 
@@ -114,10 +115,96 @@ fn pool2(v: &[f32], n: usize, h: usize, w: usize) -> Vec<f32> {
     out
 }
 
-/// `act(CIN(x))` of a batch of views held in chunks (`[Nk, C, h, w]` each, in view order): every chunk
-/// normalised per channel with statistics chosen by `mode`, then scaled by γ and shifted by β of its
-/// own (`[C]`, or `[Nk, C]` per view). Pooled statistics (`Scene`, `Voxel`) are taken per chunk and
-/// merged by weight, so they equal those of one unchunked batch.
+/// Conv outputs of a batch of views held in chunks (`[Nk, C, h, w]` each, in view order) with their
+/// conditional-instance-norm statistics (chosen by `mode`), each chunk's γ and β (`[C]`, or `[Nk, C]`
+/// per view) and an activation: normalised on the way into the next conv ([`Normed::conv`]), with no
+/// pass of its own, or on their own ([`Normed::apply`]). Pooled statistics (`Scene`, `Voxel`) are
+/// taken per chunk and merged by weight, so they equal those of one unchunked batch.
+pub(crate) struct Normed {
+    raw: Vec<Tensor>,
+    stats: Vec<NormStats>,
+    affine: Vec<(Tensor, Tensor)>,
+    act: Activation,
+}
+
+impl Normed {
+    pub(crate) fn new(
+        b: &mut Batch,
+        raw: Vec<Tensor>,
+        affine: Vec<(Tensor, Tensor)>,
+        mode: &NormMode,
+        act: Activation,
+    ) -> Result<Self> {
+        let stats = chunk_stats(b, &raw, &affine, mode)?;
+        Ok(Self {
+            raw,
+            stats,
+            affine,
+            act,
+        })
+    }
+
+    /// The normalisation of chunk `k`, with `act` and a residual added after it.
+    fn channel<'a>(
+        &'a self,
+        k: usize,
+        act: Activation,
+        residual: Option<&'a Tensor>,
+    ) -> ChannelAffine<'a> {
+        let (s, (gamma, beta)) = (&self.stats[k], &self.affine[k]);
+        ChannelAffine {
+            stats: Some((&s.mean, &s.var)),
+            scale: Some(gamma),
+            shift: Some(beta),
+            eps: CIN_EPS,
+            act,
+            residual,
+        }
+    }
+
+    /// `act(CIN(x))`, plus `residual` (chunks of the same shapes) when given.
+    pub(crate) fn apply(&self, b: &mut Batch, residual: Option<&[Tensor]>) -> Result<Vec<Tensor>> {
+        self.apply_with(b, self.act, residual)
+    }
+
+    /// [`apply`](Self::apply) with another activation.
+    pub(crate) fn apply_with(
+        &self,
+        b: &mut Batch,
+        act: Activation,
+        residual: Option<&[Tensor]>,
+    ) -> Result<Vec<Tensor>> {
+        (0..self.raw.len())
+            .map(|k| {
+                let t = self.channel(k, act, residual.map(|r| &r[k]));
+                Ok(channel_affine(b, &self.raw[k], &t)?)
+            })
+            .collect()
+    }
+
+    /// `conv(up(act(CIN(x))))` of every chunk, the normalisation (and nearest upsampling by `up`)
+    /// done inside the conv's padding pass.
+    pub(crate) fn conv(
+        &self,
+        b: &mut Batch,
+        up: usize,
+        weight: &Tensor,
+        bias: Option<&Tensor>,
+        o: &Conv2dOptions,
+    ) -> Result<Vec<Tensor>> {
+        (0..self.raw.len())
+            .map(|k| {
+                let t = InputTransform {
+                    affine: self.channel(k, self.act, None),
+                    upsample: up,
+                };
+                Ok(conv2d_transformed(b, &self.raw[k], &t, weight, bias, o)?)
+            })
+            .collect()
+    }
+}
+
+/// `act(CIN(x))` of a batch of views held in chunks (see [`Normed`]).
 pub(crate) fn cin(
     b: &mut Batch,
     xs: &[Tensor],
@@ -125,6 +212,16 @@ pub(crate) fn cin(
     mode: &NormMode,
     act: Activation,
 ) -> Result<Vec<Tensor>> {
+    Normed::new(b, xs.to_vec(), affine.to_vec(), mode, act)?.apply(b, None)
+}
+
+/// The statistics of every chunk (pooled ones merged over the chunks).
+fn chunk_stats(
+    b: &mut Batch,
+    xs: &[Tensor],
+    affine: &[(Tensor, Tensor)],
+    mode: &NormMode,
+) -> Result<Vec<NormStats>> {
     let mut shapes = Vec::new();
     for x in xs {
         let &[n, _, h, w] = x.shape() else {
@@ -152,7 +249,7 @@ pub(crate) fn cin(
         }
         Ok(acc)
     };
-    let stats: Vec<NormStats> = match mode {
+    Ok(match mode {
         NormMode::Image => xs
             .iter()
             .map(|x| instance_norm_stats(b, x, false))
@@ -175,23 +272,7 @@ pub(crate) fn cin(
             }
             vec![pooled(b, parts)?; xs.len()]
         }
-    };
-    xs.iter()
-        .zip(&stats)
-        .zip(affine)
-        .map(|((x, s), (gamma, beta))| {
-            Ok(instance_norm_apply(
-                b,
-                x,
-                &s.mean,
-                &s.var,
-                Some(gamma),
-                Some(beta),
-                CIN_EPS,
-                act,
-            )?)
-        })
-        .collect()
+    })
 }
 
 #[cfg(test)]

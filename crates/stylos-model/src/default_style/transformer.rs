@@ -7,13 +7,11 @@ use std::ops::Range;
 
 use stylos_gpu::{Batch, GpuContext, Tensor};
 use stylos_nn::Activation;
-use stylos_nn::conv2d::{Conv2dOptions, PadMode, conv2d};
-use stylos_nn::elementwise::add;
+use stylos_nn::conv2d::{Conv2dOptions, InputTransform, PadMode, conv2d, conv2d_transformed};
 use stylos_nn::linear::{LinearOptions, linear};
-use stylos_nn::resize::upsample_nearest;
 use stylos_nn::weights::WeightFile;
 
-use super::cin::{NormMode, cin};
+use super::cin::{NormMode, Normed};
 use super::weights::{EMBEDDED_TRANSFORMER, Layers, embedded};
 use super::{EMBEDDING_DIM, Result, StyleEmbedding, StyleError};
 
@@ -248,6 +246,7 @@ impl StyleTransformer {
                 params.len()
             )));
         }
+        let traced = trace.is_some();
         let mut keep = |name: &str, t: &[Tensor]| {
             if let Some(v) = trace.as_deref_mut() {
                 v.push((name.to_string(), t[0].clone()));
@@ -272,42 +271,57 @@ impl StyleTransformer {
                 keep(&format!("contract{}_relu", i + 1), &x);
             }
         }
+        // Each CIN is taken inside the next conv's padding pass where one follows (with the
+        // upsampling before it), and a residual add with the CIN that precedes it: no pass of their
+        // own. Traced intermediates are computed besides.
         let mut layer = 0;
-        let mut norm = |b: &mut Batch, x: &[Tensor], act| -> Result<Vec<Tensor>> {
+        let mut norm = |b: &mut Batch, x: Vec<Tensor>, act| -> Result<Normed> {
             let affine = params
                 .iter()
                 .zip(&sizes)
                 .map(|(p, &n)| p.for_batch(layer, n))
                 .collect::<Result<Vec<_>>>()?;
             layer += 1;
-            cin(b, x, &affine, mode, act)
+            Normed::new(b, x, affine, mode, act)
         };
         for (r, (w1, w2)) in self.res.iter().enumerate() {
             let h = conv(b, &x, w1, None, &reflect(1, 1))?;
             if r == 0 {
                 keep("res1_conv1_conv", &h);
             }
-            let h = norm(b, &h, relu)?;
-            if r == 0 {
-                keep("res1_conv1_cin_relu", &h);
+            let h = norm(b, h, relu)?;
+            if r == 0 && traced {
+                keep("res1_conv1_cin_relu", &h.apply(b, None)?);
             }
-            let h = conv(b, &h, w2, None, &reflect(1, 1))?;
-            let h = norm(b, &h, Activation::None)?;
-            x = pairs(&x, &h, |x, h| Ok(add(b, x, h)?))?;
+            let h = h.conv(b, 1, w2, None, &reflect(1, 1))?;
+            x = norm(b, h, Activation::None)?.apply(b, Some(&x))?;
         }
         keep("residual_stack_out", &x);
-        for (i, w) in self.expand[..2].iter().enumerate() {
-            let up = each(&x, |x| Ok(upsample_nearest(b, x, 2)?))?;
-            let h = conv(b, &up, w, None, &reflect(1, 1))?;
-            x = norm(b, &h, relu)?;
-            keep(&format!("expand{}_cin_relu", i + 1), &x);
+        let up = |b: &mut Batch, xs: &[Tensor], w| {
+            let t = InputTransform {
+                upsample: 2,
+                ..Default::default()
+            };
+            each(xs, |x| {
+                Ok(conv2d_transformed(b, x, &t, w, None, &reflect(1, 1))?)
+            })
+        };
+        let h = up(b, &x, &self.expand[0])?;
+        let h = norm(b, h, relu)?;
+        if traced {
+            keep("expand1_cin_relu", &h.apply(b, None)?);
         }
-        let h = conv(b, &x, &self.expand[2], None, &reflect(1, 4))?;
-        let logits = norm(b, &h, Activation::None)?;
-        keep("expand3_cin_presigmoid", &logits);
-        each(&logits, |l| {
-            Ok(stylos_nn::elementwise::activate(b, l, Activation::Sigmoid)?)
-        })
+        let h = h.conv(b, 2, &self.expand[1], None, &reflect(1, 1))?;
+        let h = norm(b, h, relu)?;
+        if traced {
+            keep("expand2_cin_relu", &h.apply(b, None)?);
+        }
+        let h = h.conv(b, 1, &self.expand[2], None, &reflect(1, 4))?;
+        let logits = norm(b, h, Activation::None)?;
+        if traced {
+            keep("expand3_cin_presigmoid", &logits.apply(b, None)?);
+        }
+        logits.apply_with(b, Activation::Sigmoid, None)
     }
 
     /// How many views of `h × w` (padded size) one chunk may hold: the largest activation (16
