@@ -1264,7 +1264,9 @@ mod tests {
         let ctx = test_ctx();
         let mut r = rng(77);
         let rf = PadMode::Reflect;
-        let cases: [([usize; 4], usize, usize, Conv2dOptions, usize, bool, bool); 6] = [
+        // (input, cout, kernel side, options, upsampling, per-image γ and β, residual)
+        type TCase = ([usize; 4], usize, usize, Conv2dOptions, usize, bool, bool);
+        let cases: [TCase; 6] = [
             (
                 [2, 4, 6, 8],
                 5,
