@@ -204,17 +204,6 @@ impl Normed {
     }
 }
 
-/// `act(CIN(x))` of a batch of views held in chunks (see [`Normed`]).
-pub(crate) fn cin(
-    b: &mut Batch,
-    xs: &[Tensor],
-    affine: &[(Tensor, Tensor)],
-    mode: &NormMode,
-    act: Activation,
-) -> Result<Vec<Tensor>> {
-    Normed::new(b, xs.to_vec(), affine.to_vec(), mode, act)?.apply(b, None)
-}
-
 /// The statistics of every chunk (pooled ones merged over the chunks).
 fn chunk_stats(
     b: &mut Batch,

@@ -3,14 +3,12 @@
 //! conditional instance norm whose γ and β are the style mix times per-layer tables `[26, C]`.
 use stylos_gpu::{Batch, GpuContext, Tensor};
 use stylos_nn::Activation;
-use stylos_nn::conv2d::{Conv2dOptions, PadMode, conv2d};
-use stylos_nn::elementwise::add;
+use stylos_nn::conv2d::{Conv2dOptions, InputTransform, PadMode, conv2d, conv2d_transformed};
 use stylos_nn::linear::{LinearOptions, linear};
-use stylos_nn::resize::upsample_nearest;
 use stylos_nn::weights::WeightFile;
 
-use super::cin::{NormMode, cin};
-use super::transformer::{StyleParams, check_content, each, pairs, views_per_chunk};
+use super::cin::{NormMode, Normed};
+use super::transformer::{StyleParams, check_content, each, views_per_chunk};
 #[cfg(not(target_arch = "wasm32"))]
 use super::transformer::{chunk_params, run_padded};
 use super::weights::{EMBEDDED_MULTISTYLE26, Layers, embedded};
@@ -187,37 +185,56 @@ impl MultiStyle26 {
                 params.len()
             )));
         }
-        let mut x = chunks.to_vec();
-        let mut block_input = None;
-        for (i, (l, &(name, k, stride, _, _))) in self.layers.iter().zip(&LAYERS).enumerate() {
-            let input = if name.starts_with("expand.0") || name.starts_with("expand.1") {
-                each(&x, |x| Ok(upsample_nearest(b, x, 2)?))?
-            } else {
-                x.clone()
-            };
-            let o = Conv2dOptions::new(stride, k / 2).with_mode(PadMode::Reflect);
-            let h = each(&input, |x| Ok(conv2d(b, x, &l.w, None, &o)?))?;
+        // Every CIN is taken inside the next conv's padding pass (with the upsampling before it),
+        // except where its output is a residual block's input, and each residual add is fused with
+        // the CIN before it.
+        let layer = |i: usize| {
+            let (_, k, stride, _, _) = LAYERS[i];
+            (
+                &self.layers[i].w,
+                Conv2dOptions::new(stride, k / 2).with_mode(PadMode::Reflect),
+            )
+        };
+        let norm = |b: &mut Batch, i: usize, h: Vec<Tensor>, act| -> Result<Normed> {
             let affine = params
                 .iter()
                 .zip(&sizes)
                 .map(|(p, &n)| p.for_batch(i, n))
                 .collect::<Result<Vec<_>>>()?;
-            let second_of_block = name.starts_with("res.") && name.ends_with(".1");
-            let act = match name {
-                "expand.2" => Activation::Sigmoid,
-                _ if second_of_block => Activation::None,
-                _ => Activation::Relu,
-            };
-            let y = cin(b, &h, &affine, mode, act)?;
-            if name.starts_with("res.") && name.ends_with(".0") {
-                block_input = Some(x.clone());
-            }
-            x = match (second_of_block, &block_input) {
-                (true, Some(skip)) => pairs(skip, &y, |s, y| Ok(add(b, s, y)?))?,
-                _ => y,
-            };
+            Normed::new(b, h, affine, mode, act)
+        };
+        let relu = Activation::Relu;
+        let (w, o) = layer(0);
+        let h = each(chunks, |x| Ok(conv2d(b, x, w, None, &o)?))?;
+        let mut h = norm(b, 0, h, relu)?;
+        for i in 1..3 {
+            let (w, o) = layer(i);
+            let y = h.conv(b, 1, w, None, &o)?;
+            h = norm(b, i, y, relu)?;
         }
-        Ok(x)
+        let mut x = h.apply(b, None)?;
+        for r in 0..6 {
+            let (i0, i1) = (3 + 2 * r, 4 + 2 * r);
+            let (w, o) = layer(i0);
+            let y = each(&x, |x| Ok(conv2d(b, x, w, None, &o)?))?;
+            let h = norm(b, i0, y, relu)?;
+            let (w, o) = layer(i1);
+            let y = h.conv(b, 1, w, None, &o)?;
+            x = norm(b, i1, y, Activation::None)?.apply(b, Some(&x))?;
+        }
+        let (w, o) = layer(15);
+        let t = InputTransform {
+            upsample: 2,
+            ..Default::default()
+        };
+        let y = each(&x, |x| Ok(conv2d_transformed(b, x, &t, w, None, &o)?))?;
+        let h = norm(b, 15, y, relu)?;
+        let (w, o) = layer(16);
+        let y = h.conv(b, 2, w, None, &o)?;
+        let h = norm(b, 16, y, relu)?;
+        let (w, o) = layer(17);
+        let y = h.conv(b, 1, w, None, &o)?;
+        norm(b, 17, y, Activation::Sigmoid)?.apply(b, None)
     }
 
     /// How many views of `h × w` (padded size) one chunk may hold: the widest activation (32

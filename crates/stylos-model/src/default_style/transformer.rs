@@ -339,15 +339,6 @@ pub(crate) fn each(
     xs.iter().map(&mut f).collect()
 }
 
-/// `f` applied to matching chunks of two activations.
-pub(crate) fn pairs(
-    a: &[Tensor],
-    b: &[Tensor],
-    mut f: impl FnMut(&Tensor, &Tensor) -> Result<Tensor>,
-) -> Result<Vec<Tensor>> {
-    a.iter().zip(b).map(|(a, b)| f(a, b)).collect()
-}
-
 /// Views of `h × w` per chunk when a network's widest activation has `channels` f32 planes at full
 /// size; an error when not even one view fits.
 pub(crate) fn views_per_chunk(
