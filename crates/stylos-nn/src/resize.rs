@@ -191,6 +191,38 @@ mod tests {
     use super::*;
     use crate::testing::*;
 
+    /// Every bilinear golden of `ops.safetensors` (section (d) of the Stylos reference README: the
+    /// original's align-corners resizes, including downsampling and the size-1 edge cases).
+    #[test]
+    fn bilinear_matches_the_reference_goldens() {
+        let Some(path) = reference_path("stylos/ops.safetensors") else {
+            return;
+        };
+        let file = crate::weights::WeightFile::open(&path).unwrap();
+        let ctx = test_ctx();
+        let mut cases = 0;
+        for name in file.names() {
+            let Some(stem) = name
+                .strip_prefix("bilinear.")
+                .and_then(|n| n.strip_suffix(".in"))
+            else {
+                continue;
+            };
+            let (xs, xv) = file.f32(&name, None).unwrap();
+            let (os, ov) = file.f32(&format!("bilinear.{stem}.out"), None).unwrap();
+            let x = Tensor::from_f32(&ctx, &xs, &xv).unwrap();
+            let mut b = Batch::new(&ctx);
+            let y = resize_bilinear(&mut b, &x, (os[2], os[3]), true).unwrap();
+            b.submit().unwrap();
+            let got = y.to_f32_vec(&ctx).unwrap();
+            let scale = ov.iter().fold(0.0f32, |m, v| m.max(v.abs()));
+            let err = max_abs_diff(&got, &ov);
+            assert!(err <= 1e-5 * scale.max(1.0), "bilinear {stem}: {err}");
+            cases += 1;
+        }
+        assert!(cases >= 10, "only {cases} bilinear goldens found");
+    }
+
     #[test]
     fn bilinear_reference_matches_pytorch_values() {
         let x = [0.0f32, 1.0, 2.0, 3.0];

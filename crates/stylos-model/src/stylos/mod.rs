@@ -2,12 +2,15 @@
 //! depth and Gaussian heads; `STYLOS-MODEL.md`). So far: its configuration, resolved from a
 //! checkpoint's tensor shapes and `config.json` ([`StylosConfig::resolve`]), the exact tensor schema
 //! of a configuration ([`schema()`]), and a strict check of a checkpoint folder against it
-//! ([`CheckpointInfo::open`]), reading only the safetensors header.
+//! ([`CheckpointInfo::open`]), reading only the safetensors header; the position embeddings
+//! ([`posembed`]) and the DPT heads' residual and fusion blocks ([`dpt`]).
 // Errors carry the file and the lists of offending tensors a user needs; they are rare.
 #![allow(clippy::result_large_err)]
 
 pub mod checkpoint;
 pub mod config;
+pub mod dpt;
+pub mod posembed;
 pub mod schema;
 
 use std::path::PathBuf;
@@ -48,6 +51,8 @@ pub enum StylosError {
     Header { path: PathBuf, problem: String },
     #[error("{0}")]
     Config(String),
+    #[error(transparent)]
+    Gpu(#[from] stylos_gpu::GpuError),
     #[error("{}: the tensors do not match the model: {}", path.display(), [
         listed("missing", missing),
         listed("unexpected", unexpected),
