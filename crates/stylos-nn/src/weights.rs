@@ -249,6 +249,48 @@ impl WeightFile {
     ) -> Result<Tensor, WeightsError> {
         let (dtype, shape, bytes) = self.raw(name)?;
         self.check_shape(name, &shape, expected_shape)?;
+        self.upload_bytes(ctx, name, dtype, &shape, bytes)
+    }
+
+    /// Uploads rows `rows` of the first axis of `name` as stored (for example the q, k or v rows of a
+    /// fused projection).
+    pub fn upload_rows(
+        &self,
+        ctx: &GpuContext,
+        name: &str,
+        rows: std::ops::Range<usize>,
+    ) -> Result<Tensor, WeightsError> {
+        let (dtype, shape, bytes) = self.raw(name)?;
+        let n = shape.first().copied().unwrap_or(0);
+        if rows.start >= rows.end || rows.end > n {
+            return Err(WeightsError::Shape {
+                file: self.path.clone(),
+                name: name.into(),
+                expected: vec![rows.end],
+                got: shape,
+            });
+        }
+        let row = bytes.len() / n;
+        let mut sub = shape.clone();
+        sub[0] = rows.len();
+        self.upload_bytes(
+            ctx,
+            name,
+            dtype,
+            &sub,
+            &bytes[rows.start * row..rows.end * row],
+        )
+    }
+
+    fn upload_bytes(
+        &self,
+        ctx: &GpuContext,
+        name: &str,
+        dtype: Dtype,
+        shape: &[usize],
+        bytes: &[u8],
+    ) -> Result<Tensor, WeightsError> {
+        let shape = shape.to_vec();
         let gpu = |source| WeightsError::Gpu {
             file: self.path.clone(),
             name: name.into(),
@@ -256,7 +298,16 @@ impl WeightFile {
         };
         match dtype {
             Dtype::F32 => {
-                let (_, values) = self.f32(name, None)?;
+                let values: Vec<f32> = bytes
+                    .chunks_exact(4)
+                    .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+                    .collect();
+                if values.iter().any(|v| !v.is_finite()) {
+                    return Err(WeightsError::NonFinite {
+                        file: self.path.clone(),
+                        name: name.into(),
+                    });
+                }
                 Tensor::from_f32(ctx, &shape, &values).map_err(gpu)
             }
             Dtype::F16 | Dtype::BF16 => {

@@ -7,9 +7,11 @@
 // Errors carry the file and the lists of offending tensors a user needs; they are rare.
 #![allow(clippy::result_large_err)]
 
+pub mod blocks;
 pub mod checkpoint;
 pub mod config;
 pub mod dpt;
+pub mod encoder;
 pub mod posembed;
 pub mod schema;
 
@@ -53,6 +55,8 @@ pub enum StylosError {
     Config(String),
     #[error(transparent)]
     Gpu(#[from] stylos_gpu::GpuError),
+    #[error(transparent)]
+    Weights(#[from] stylos_nn::weights::WeightsError),
     #[error("{}: the tensors do not match the model: {}", path.display(), [
         listed("missing", missing),
         listed("unexpected", unexpected),

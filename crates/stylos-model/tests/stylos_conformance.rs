@@ -1,0 +1,105 @@
+//! The Stylos encoder against the original code's intermediates, for every case folder under
+//! `$STYLOS_REFERENCE/stylos/` (tiny configurations with random weights under the real key names).
+//! Tolerance: the reference README's, max |ours − golden| ≤ 1e-4 · max |golden| per tensor.
+use std::path::PathBuf;
+
+use stylos_gpu::{Batch, GpuContext, GpuOptions, Tensor};
+use stylos_model::stylos::CheckpointInfo;
+use stylos_model::stylos::encoder::TokenStages;
+use stylos_nn::testing::reference_path;
+use stylos_nn::weights::WeightFile;
+
+fn cases() -> Vec<PathBuf> {
+    let Some(dir) = reference_path("stylos") else {
+        return Vec::new();
+    };
+    let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.join("outputs.safetensors").is_file())
+        .collect();
+    v.sort();
+    assert!(!v.is_empty(), "no case folders in {}", dir.display());
+    v
+}
+
+fn compare(what: &str, got: &[f32], want: &[f32]) {
+    assert_eq!(got.len(), want.len(), "{what}: length");
+    let scale = want.iter().fold(0.0f32, |m, v| m.max(v.abs()));
+    let err = got
+        .iter()
+        .zip(want)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0f32, f32::max);
+    println!("{what}: max |ours − golden| {err:.2e} (max |golden| {scale:.3})");
+    assert!(
+        err <= 1e-4 * scale,
+        "{what}: max |ours − golden| = {err:e}, allowed {:e}",
+        1e-4 * scale
+    );
+}
+
+#[test]
+fn token_stages_match_the_original() {
+    let ctx = GpuContext::new(&GpuOptions::default()).unwrap();
+    for case in cases() {
+        let name = case.file_name().unwrap().to_string_lossy().to_string();
+        let info = CheckpointInfo::open(&case).unwrap_or_else(|e| panic!("{e}"));
+        let weights = WeightFile::open(&info.table.path).unwrap();
+        let stages = TokenStages::load(&ctx, &info.config, &weights).unwrap();
+        let inputs = WeightFile::open(case.join("inputs.safetensors")).unwrap();
+        let golden = WeightFile::open(case.join("outputs.safetensors")).unwrap();
+        let (cs, content) = inputs.f32("content_images", None).unwrap();
+        let (_, style) = inputs.f32("style_image", None).unwrap();
+        let mut b = Batch::new(&ctx);
+        let t = stages
+            .forward(&mut b, &content, cs[0], (cs[2], cs[3]), &style)
+            .unwrap();
+        b.submit().unwrap();
+        let want = |n: &str| golden.f32(n, None).unwrap().1;
+        compare(
+            &format!("{name} dino.pos_embed_resized"),
+            &t.pos_embed,
+            &want("dino.pos_embed_resized"),
+        );
+        let mut pairs: Vec<(String, &Tensor)> = vec![
+            ("dino.content_tokens_in".into(), &t.dino_tokens_in),
+            ("dino.content_patch_tokens".into(), &t.content_patches),
+            ("dino.style_patch_tokens".into(), &t.style_patches),
+            ("agg.tokens_in".into(), &t.tokens_in),
+            ("style.kv_tokens".into(), &t.kv),
+        ];
+        for (l, tap) in t.taps.iter().enumerate() {
+            pairs.push((format!("agg.tap{l}"), tap));
+        }
+        for (l, tap) in t.style_taps.iter().enumerate() {
+            pairs.push((format!("style.tap{l}"), tap));
+        }
+        let tensors: Vec<&Tensor> = pairs.iter().map(|p| p.1).collect();
+        let got = ctx.read_all(&tensors).unwrap();
+        for ((n, _), g) in pairs.iter().zip(&got) {
+            compare(&format!("{name} {n}"), g, &want(n));
+        }
+        // Positions exactly.
+        for (n, tensor) in [("agg.pos", &t.pos), ("style.kv_pos", &t.kv_pos)] {
+            let got: Vec<i32> = tensor
+                .to_u32_vec(&ctx)
+                .unwrap()
+                .iter()
+                .map(|&v| v as i32)
+                .collect();
+            assert_eq!(got, golden.i32(n).unwrap().1, "{name} {n}");
+        }
+        // As many taps as the original stores.
+        let stored = |prefix: &str| {
+            golden
+                .names()
+                .iter()
+                .filter(|n| n.starts_with(prefix))
+                .count()
+        };
+        assert_eq!(t.taps.len(), stored("agg.tap"), "{name}");
+        assert_eq!(t.style_taps.len(), stored("style.tap"), "{name}");
+    }
+}
