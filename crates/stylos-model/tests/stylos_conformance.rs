@@ -5,6 +5,9 @@ use std::path::PathBuf;
 
 use stylos_gpu::{Batch, GpuContext, GpuOptions, Tensor};
 use stylos_model::stylos::CheckpointInfo;
+use stylos_model::stylos::blocks::Loader;
+use stylos_model::stylos::camera::{CameraHead, PredictedCamera};
+use stylos_model::stylos::checkpoint::PREFIX;
 use stylos_model::stylos::encoder::TokenStages;
 use stylos_nn::testing::reference_path;
 use stylos_nn::weights::WeightFile;
@@ -91,6 +94,57 @@ fn token_stages_match_the_original() {
                 .collect();
             assert_eq!(got, golden.i32(n).unwrap().1, "{name} {n}");
         }
+        // Camera head: every iteration, then the decoded cameras.
+        let loader = Loader {
+            ctx: &ctx,
+            file: &weights,
+            prefix: PREFIX,
+        };
+        let head = CameraHead::load(&loader, &info.config.camera_head).unwrap();
+        let mut b = Batch::new(&ctx);
+        let poses = head.forward(&mut b, t.taps.last().unwrap()).unwrap();
+        b.submit().unwrap();
+        for (i, (raw, act)) in poses.raw.iter().zip(&poses.activated).enumerate() {
+            let got = ctx.read_all(&[raw, act]).unwrap();
+            compare(
+                &format!("{name} camera.pose_raw_iter{i}"),
+                &got[0],
+                &want(&format!("camera.pose_raw_iter{i}")),
+            );
+            compare(
+                &format!("{name} camera.pose_enc_iter{i}"),
+                &got[1],
+                &want(&format!("camera.pose_enc_iter{i}")),
+            );
+        }
+        let enc = poses.activated.last().unwrap().to_f32_vec(&ctx).unwrap();
+        compare(
+            &format!("{name} camera.pose_enc"),
+            &enc,
+            &want("camera.pose_enc"),
+        );
+        let cams: Vec<PredictedCamera> = enc
+            .chunks(9)
+            .map(|e| PredictedCamera::from_pose(e, cs[3], cs[2]))
+            .collect();
+        let flat = |f: &dyn Fn(&PredictedCamera) -> Vec<f32>| -> Vec<f32> {
+            cams.iter().flat_map(f).collect()
+        };
+        compare(
+            &format!("{name} camera.extrinsic_w2c"),
+            &flat(&|c| c.w2c.concat()),
+            &want("camera.extrinsic_w2c"),
+        );
+        compare(
+            &format!("{name} camera.intrinsic"),
+            &flat(&|c| c.k.concat()),
+            &want("camera.intrinsic"),
+        );
+        compare(
+            &format!("{name} cameras.c2w"),
+            &flat(&|c| c.c2w().concat()),
+            &want("cameras.c2w"),
+        );
         // As many taps as the original stores.
         let stored = |prefix: &str| {
             golden

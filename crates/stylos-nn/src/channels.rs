@@ -110,8 +110,54 @@ pub fn slice_channels(b: &mut Batch, x: &Tensor, c0: usize, c1: usize) -> Result
     Ok(out)
 }
 
+/// `[B, C, R]` from `x` `[B, R, C]` (32-bit elements; a 2-D `[R, C]` gives `[C, R]`): token rows to
+/// channel planes and back.
+pub fn transpose_last2(b: &mut Batch, x: &Tensor) -> Result<Tensor> {
+    check_dtype(x, "transpose")?;
+    let s = x.shape();
+    let (bt, r, c) = match *s {
+        [r, c] => (1, r, c),
+        [bt, r, c] => (bt, r, c),
+        _ => {
+            return Err(GpuError::Shape(format!(
+                "transpose of the last two axes needs [B, R, C] or [R, C], got {s:?}"
+            )));
+        }
+    };
+    let mut shape = s.to_vec();
+    let n = shape.len();
+    shape.swap(n - 2, n - 1);
+    let out = Tensor::zeros(b.ctx(), &shape, x.dtype())?;
+    if bt * r * c == 0 {
+        return Ok(out);
+    }
+    let (tr, tc) = (r.div_ceil(16), c.div_ceil(16));
+    let params = Params::new().u(bt).u(r).u(c).u(tr).u(tc).u(0).u(0).u(0);
+    let k = b.ctx().kernel("nn/transpose.wgsl", "transpose", &[])?;
+    b.dispatch(
+        &k,
+        params.bytes(),
+        &[x, &out],
+        Grid::linear((bt * tr * tc) as u64),
+    )?;
+    Ok(out)
+}
+
 /// CPU references.
 pub mod cpu {
+    /// `[b, c, r]` from `[b, r, c]`.
+    pub fn transpose_last2(x: &[f32], b: usize, r: usize, c: usize) -> Vec<f32> {
+        let mut out = vec![0.0; x.len()];
+        for n in 0..b {
+            for i in 0..r {
+                for j in 0..c {
+                    out[(n * c + j) * r + i] = x[(n * r + i) * c + j];
+                }
+            }
+        }
+        out
+    }
+
     /// Concatenates tensors `[n, c_i, ...]` along the channels.
     pub fn concat_channels(inputs: &[&[f32]], n: usize) -> Vec<f32> {
         let mut out = Vec::new();
@@ -135,6 +181,38 @@ pub mod cpu {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn transpose_matches_the_cpu_reference() {
+        let ctx = crate::testing::test_ctx();
+        let mut r = crate::testing::rng(61);
+        for shape in [
+            vec![1usize, 1, 1],
+            vec![2, 17, 33],
+            vec![3, 64, 16],
+            vec![40, 5],
+        ] {
+            let x = crate::testing::random_vec(&mut r, shape.iter().product(), 1.0);
+            let t = Tensor::from_f32(&ctx, &shape, &x).unwrap();
+            let mut b = Batch::new(&ctx);
+            let y = transpose_last2(&mut b, &t).unwrap();
+            b.submit().unwrap();
+            let (bt, rr, cc) = if shape.len() == 2 {
+                (1, shape[0], shape[1])
+            } else {
+                (shape[0], shape[1], shape[2])
+            };
+            assert_eq!(y.shape()[y.shape().len() - 2..], [cc, rr]);
+            assert_eq!(
+                y.to_f32_vec(&ctx).unwrap(),
+                cpu::transpose_last2(&x, bt, rr, cc),
+                "{shape:?}"
+            );
+        }
+        let mut b = Batch::new(&ctx);
+        let bad = Tensor::zeros(&ctx, &[2, 2, 2, 2], DType::F32).unwrap();
+        assert!(transpose_last2(&mut b, &bad).is_err());
+    }
     use crate::testing::*;
 
     #[test]

@@ -8,6 +8,7 @@
 #![allow(clippy::result_large_err)]
 
 pub mod blocks;
+pub mod camera;
 pub mod checkpoint;
 pub mod config;
 pub mod dpt;
