@@ -8,7 +8,8 @@ use stylos_model::stylos::CheckpointInfo;
 use stylos_model::stylos::blocks::Loader;
 use stylos_model::stylos::camera::{CameraHead, PredictedCamera};
 use stylos_model::stylos::checkpoint::PREFIX;
-use stylos_model::stylos::encoder::TokenStages;
+use stylos_model::stylos::dpt::DptHead;
+use stylos_model::stylos::encoder::{TokenStages, imagenet_normalize};
 use stylos_nn::testing::reference_path;
 use stylos_nn::weights::WeightFile;
 
@@ -145,6 +146,45 @@ fn token_stages_match_the_original() {
             &flat(&|c| c.c2w().concat()),
             &want("cameras.c2w"),
         );
+        // The three DPT heads, every intermediate.
+        let (h, w) = (cs[2], cs[3]);
+        let grid = (h / 14, w / 14);
+        let normed = imagenet_normalize(&content, h * w);
+        let image = Tensor::from_f32(&ctx, &cs, &normed).unwrap();
+        let c = &info.config;
+        for (golden_name, key, cfg, taps) in [
+            ("depth_head", "depth_head", &c.depth_head, &t.taps),
+            ("geo_head", "gaussian_param_head", &c.gaussian_head, &t.taps),
+            (
+                "style_head",
+                "style_gaussian_param_head",
+                &c.style_head,
+                &t.style_taps,
+            ),
+        ] {
+            let head = DptHead::load(&loader, key, cfg).unwrap();
+            let mut b = Batch::new(&ctx);
+            let tr = head.forward(&mut b, taps, grid, &image).unwrap();
+            b.submit().unwrap();
+            let mut pairs: Vec<(String, &Tensor)> = Vec::new();
+            for (l, t) in tr.levels.iter().enumerate() {
+                pairs.push((format!("{golden_name}.level{l}"), t));
+            }
+            for (r, t) in [4, 3, 2, 1].iter().zip(&tr.refine) {
+                pairs.push((format!("{golden_name}.refinenet{r}"), t));
+            }
+            pairs.push((format!("{golden_name}.fused"), &tr.fused));
+            if let Some(m) = &tr.input_merger {
+                pairs.push((format!("{golden_name}.input_merger"), m));
+            }
+            pairs.push((format!("{golden_name}.conv2_in"), &tr.conv2_in));
+            pairs.push((format!("{golden_name}.raw"), &tr.raw));
+            let tensors: Vec<&Tensor> = pairs.iter().map(|p| p.1).collect();
+            let got = ctx.read_all(&tensors).unwrap();
+            for ((n, _), g) in pairs.iter().zip(&got) {
+                compare(&format!("{name} {n}"), g, &want(n));
+            }
+        }
         // As many taps as the original stores.
         let stored = |prefix: &str| {
             golden

@@ -17,6 +17,18 @@ use super::{Result, StylosError};
 const IMAGENET_MEAN: [f32; 3] = [0.485, 0.456, 0.406];
 const IMAGENET_STD: [f32; 3] = [0.229, 0.224, 0.225];
 
+/// `(rgb − mean) / std` per channel of planar RGB views `[S, 3, H, W]` in [0, 1].
+pub fn imagenet_normalize(images: &[f32], plane: usize) -> Vec<f32> {
+    images
+        .iter()
+        .enumerate()
+        .map(|(i, &v)| {
+            let ch = (i / plane.max(1)) % 3;
+            (v - IMAGENET_MEAN[ch]) / IMAGENET_STD[ch]
+        })
+        .collect()
+}
+
 /// The shared DINOv2 ViT with registers.
 struct Dinov2 {
     patch: Linear,
