@@ -10,6 +10,7 @@ use stylos_model::stylos::camera::{CameraHead, PredictedCamera};
 use stylos_model::stylos::checkpoint::PREFIX;
 use stylos_model::stylos::dpt::DptHead;
 use stylos_model::stylos::encoder::{TokenStages, imagenet_normalize};
+use stylos_model::stylos::gaussians::{AdapterParams, FEATURES, adapt, pixels};
 use stylos_nn::testing::reference_path;
 use stylos_nn::weights::WeightFile;
 
@@ -152,6 +153,7 @@ fn token_stages_match_the_original() {
         let normed = imagenet_normalize(&content, h * w);
         let image = Tensor::from_f32(&ctx, &cs, &normed).unwrap();
         let c = &info.config;
+        let mut raws = Vec::new();
         for (golden_name, key, cfg, taps) in [
             ("depth_head", "depth_head", &c.depth_head, &t.taps),
             ("geo_head", "gaussian_param_head", &c.gaussian_head, &t.taps),
@@ -184,7 +186,126 @@ fn token_stages_match_the_original() {
             for ((n, _), g) in pairs.iter().zip(&got) {
                 compare(&format!("{name} {n}"), g, &want(n));
             }
+            raws.push(got.last().unwrap().clone());
         }
+        // Depth, world points and the per-pixel features.
+        let px = pixels(&raws[0], &raws[1], &raws[2], &cams, (h, w));
+        compare(
+            &format!("{name} depth.depth"),
+            &px.depth,
+            &want("depth.depth"),
+        );
+        let points: Vec<f32> = px.points.iter().flatten().copied().collect();
+        compare(
+            &format!("{name} points.world"),
+            &points,
+            &want("points.world"),
+        );
+        compare(
+            &format!("{name} pixels.feats"),
+            &px.feats,
+            &want("pixels.feats"),
+        );
+        compare(
+            &format!("{name} pixels.conf"),
+            &px.conf,
+            &want("pixels.conf"),
+        );
+        // Voxel fusion on the golden inputs (keys must then match exactly), and the adapter.
+        use stylos_splat::fusion::fuse;
+        let gp = want("points.world");
+        let n_px = gp.len() / 3;
+        let tp = Tensor::from_f32(&ctx, &[n_px, 3], &gp).unwrap();
+        let tc = Tensor::from_f32(&ctx, &[n_px], &want("pixels.conf")).unwrap();
+        let tf = Tensor::from_f32(&ctx, &[n_px, FEATURES], &want("pixels.feats")).unwrap();
+        let fused = fuse(&ctx, &tp, &tc, &[&tf], c.voxel_size).unwrap();
+        let ints = |t: &Tensor| -> Vec<i32> {
+            t.to_u32_vec(&ctx)
+                .unwrap()
+                .iter()
+                .map(|&v| v as i32)
+                .collect()
+        };
+        assert_eq!(
+            ints(&fused.keys),
+            golden.i32("voxel.keys").unwrap().1,
+            "{name} keys"
+        );
+        assert_eq!(
+            ints(&fused.inverse),
+            golden.i32("voxel.inverse").unwrap().1,
+            "{name} inverse"
+        );
+        assert_eq!(
+            ints(&fused.counts),
+            golden.i32("voxel.counts").unwrap().1,
+            "{name} counts"
+        );
+        let got = ctx
+            .read_all(&[&fused.weights, &fused.means, &fused.features[0]])
+            .unwrap();
+        compare(
+            &format!("{name} voxel.weights"),
+            &got[0],
+            &want("voxel.weights"),
+        );
+        compare(
+            &format!("{name} voxel.means"),
+            &got[1],
+            &want("voxel.means"),
+        );
+        compare(
+            &format!("{name} voxel.feats"),
+            &got[2],
+            &want("voxel.feats"),
+        );
+        let means: Vec<[f32; 3]> = want("voxel.means")
+            .chunks(3)
+            .map(|m| [m[0], m[1], m[2]])
+            .collect();
+        let g = adapt(&means, &want("voxel.feats"), &AdapterParams::default());
+        let flat3 = |v: &[[f32; 3]]| -> Vec<f32> { v.iter().flatten().copied().collect() };
+        compare(
+            &format!("{name} gaussians.means"),
+            &flat3(&g.means),
+            &want("gaussians.means"),
+        );
+        compare(
+            &format!("{name} gaussians.opacities"),
+            &g.opacities,
+            &want("gaussians.opacities"),
+        );
+        compare(
+            &format!("{name} gaussians.scales"),
+            &flat3(&g.scales),
+            &want("gaussians.scales"),
+        );
+        let rot: Vec<f32> = g.rotations_xyzw.iter().flatten().copied().collect();
+        compare(
+            &format!("{name} gaussians.rotations"),
+            &rot,
+            &want("gaussians.rotations"),
+        );
+        compare(
+            &format!("{name} gaussians.harmonics"),
+            &flat3(&g.harmonics),
+            &want("gaussians.harmonics"),
+        );
+        let cov: Vec<f32> = g.covariances.iter().flatten().flatten().copied().collect();
+        compare(
+            &format!("{name} gaussians.covariances"),
+            &cov,
+            &want("gaussians.covariances"),
+        );
+        // End to end from our own points: the voxel count the original gets.
+        let ours = Tensor::from_f32(&ctx, &[n_px, 3], &points).unwrap();
+        let oc = Tensor::from_f32(&ctx, &[n_px], &px.conf).unwrap();
+        let of = Tensor::from_f32(&ctx, &[n_px, FEATURES], &px.feats).unwrap();
+        let own = fuse(&ctx, &ours, &oc, &[&of], c.voxel_size).unwrap();
+        println!(
+            "{name}: {} voxels end to end (original {})",
+            own.voxels, fused.voxels
+        );
         // As many taps as the original stores.
         let stored = |prefix: &str| {
             golden

@@ -13,6 +13,7 @@ pub mod checkpoint;
 pub mod config;
 pub mod dpt;
 pub mod encoder;
+pub mod gaussians;
 pub mod posembed;
 pub mod schema;
 
