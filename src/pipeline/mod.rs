@@ -17,6 +17,7 @@
 
 pub mod consistency;
 mod gaussians;
+pub mod network;
 pub mod style_loss;
 
 use stylos_gpu::{GpuContext, GpuError, Tensor};

@@ -2,6 +2,7 @@
 //!
 //! With no arguments it stylizes the embedded default scene with a built-in style and writes to
 //! `stylos-out/`. See the README for every flag and output.
+mod network_run;
 mod orbit;
 mod outputs;
 
@@ -75,6 +76,10 @@ struct Args {
     /// Measure multi-view consistency (warp RMSE of the renders, and of a per-view 2D stylization).
     #[arg(long)]
     metrics: bool,
+    /// A Stylos checkpoint folder (config.json + model.safetensors): run the paper's network on the
+    /// photos of --content (unposed) with --style (default: the shipped swirls painting).
+    #[arg(long, conflicts_with_all = ["builtin_style", "blend", "metrics"])]
+    model: Option<PathBuf>,
 }
 
 fn main() {
@@ -290,6 +295,18 @@ fn produce(args: &Args, size: (u32, u32), dir: &Path) -> Result<()> {
     let (bar, t) = stage("starting the GPU");
     let ctx = GpuContext::new(&GpuOptions::default())?;
     finish(bar, t, &mut timings, "GPU");
+    if let Some(model) = &args.model {
+        let mut run = network_run::produce(args, &ctx, model, dir, &mut timings)?;
+        run["args"] = serde_json::json!(format!("{args:?}"));
+        run["adapter"] = serde_json::json!(ctx.describe());
+        run["timings_ms"] = timings
+            .iter()
+            .map(|(k, v)| (k.clone(), serde_json::json!(v)))
+            .collect::<serde_json::Map<_, _>>()
+            .into();
+        std::fs::write(dir.join("run.json"), serde_json::to_string_pretty(&run)?)?;
+        return Ok(());
+    }
     let (bar, t) = stage("content views");
     let (views, up) = content_views(&ctx, args, size)?;
     finish(bar, t, &mut timings, "content views");

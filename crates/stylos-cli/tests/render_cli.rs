@@ -97,6 +97,63 @@ fn metrics_report_consistency_and_the_three_style_losses() {
 }
 
 #[test]
+fn the_stylos_network_runs_on_photos() {
+    // A tiny reference checkpoint (random weights under the real key names) on two photos.
+    let Some(case) = stylos::nn::testing::reference_path("stylos/tiny-global") else {
+        return;
+    };
+    let photos = temp("photos");
+    std::fs::create_dir_all(&photos).unwrap();
+    for (i, shift) in [0u32, 12].iter().enumerate() {
+        let (w, h) = (96u32, 64u32);
+        let data = (0..w * h)
+            .flat_map(|p| {
+                let (x, y) = (p % w + shift, p / w);
+                [(x * 2 % 256) as u8, (y * 3 % 256) as u8, 128]
+            })
+            .collect();
+        let img = stylos::scene::Rgb8::new(w, h, data).unwrap();
+        stylos::scene::rgbd::write_rgb(&photos.join(format!("{i}.png")), &img).unwrap();
+    }
+    let out = temp("network");
+    let output = render()
+        .arg("--model")
+        .arg(&case)
+        .arg("--content")
+        .arg(&photos)
+        .args(["--frames", "2", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let scene = stylos::splat::ply::read_ply(out.join("scene.ply")).unwrap();
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    assert_eq!(run["gaussians"].as_u64().unwrap() as usize, scene.len());
+    assert!(scene.len() > 100, "{} Gaussians", scene.len());
+    assert!(out.join("content/cameras.json").exists());
+    // A folder that is not a checkpoint is a one-line error.
+    let bad = render()
+        .arg("--model")
+        .arg(&photos)
+        .arg("--content")
+        .arg(&photos)
+        .arg("--out")
+        .arg(temp("network-bad"))
+        .output()
+        .unwrap();
+    assert!(!bad.status.success());
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(err.contains("model.safetensors"), "{err}");
+    std::fs::remove_dir_all(&out).ok();
+    std::fs::remove_dir_all(&photos).ok();
+}
+
+#[test]
 fn renders_from_content_cameras_keep_the_stylized_colours() {
     use stylos::gpu::{GpuContext, GpuOptions};
     use stylos::model::default_style::{MultiStyle26, StyleMix};

@@ -1,0 +1,118 @@
+//! `render --model DIR`: the paper's network on a folder of photos (unposed), with one style image.
+use std::path::Path;
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use stylos::gpu::GpuContext;
+use stylos::model::default_style::RgbImage;
+use stylos::pipeline::network::StylosNetwork;
+use stylos::scene::photos::{self, Fit};
+use stylos::scene::splat_views::{SplatViewOptions, render as render_splats};
+use stylos::scene::{Rgb8, rgbd};
+use stylos::splat::camera::Camera;
+use stylos::splat::scene::GpuGaussians;
+
+use super::{Args, finish, orbit, outputs, stage};
+
+/// The default style of the network: the shipped swirls painting.
+const DEFAULT_STYLE: &[u8] = include_bytes!("../../../assets/styles/swirls.png");
+/// The network's world is VGGT's (OpenCV axes: y down).
+const UP: [f32; 3] = [0.0, -1.0, 0.0];
+
+pub fn produce(
+    args: &Args,
+    ctx: &GpuContext,
+    model: &Path,
+    dir: &Path,
+    timings: &mut Vec<(String, f64)>,
+) -> Result<serde_json::Value> {
+    let content = args
+        .content
+        .as_ref()
+        .context("--model needs --content with a folder of photos")?;
+    if !content.is_dir() {
+        bail!(
+            "{}: --model takes a folder of photos as --content",
+            content.display()
+        );
+    }
+    let (bar, t) = stage("loading the network");
+    let net = StylosNetwork::open(ctx, model)
+        .with_context(|| format!("loading the Stylos checkpoint {}", model.display()))?;
+    finish(bar, t, timings, "network weights");
+    let (bar, t) = stage("photos");
+    let mut views = photos::read_folder(content, Fit::Square)?;
+    views.truncate(args.views);
+    let (style_rgb, style_image) = match &args.style {
+        Some(p) => {
+            let img = photos::load(p)?;
+            (img, RgbImage::open(p)?)
+        }
+        None => {
+            let img = RgbImage::decode(DEFAULT_STYLE)?;
+            (
+                Rgb8::new(img.width as u32, img.height as u32, img.rgb.clone())?,
+                img,
+            )
+        }
+    };
+    let style = photos::fit(&style_rgb, Fit::Square)?;
+    finish(bar, t, timings, "photos");
+    let (w, h) = (views[0].width(), views[0].height());
+    let act = net.activation_bytes(views.len(), (w as usize, h as usize));
+    eprintln!(
+        "network: {} views of {w}x{h}; weights {:.2} GB, activations about {:.2} GB",
+        views.len(),
+        net.weight_bytes as f64 / 1e9,
+        act as f64 / 1e9
+    );
+    let (bar, t) = stage("forward pass");
+    let t0 = Instant::now();
+    let rgb: Vec<Rgb8> = views.iter().map(|v| v.rgb.clone()).collect();
+    let out = net
+        .run(ctx, &rgb, &style)
+        .context("running the Stylos network")?;
+    let forward_ms = t0.elapsed().as_secs_f64() * 1e3;
+    finish(bar, t, timings, "forward pass");
+
+    let (bar, t) = stage("renders");
+    let gpu = GpuGaussians::upload(ctx, &out.scene)?;
+    let cams: Vec<Camera> = out.views.iter().filter_map(|v| v.camera).collect();
+    let at_content = render_splats(ctx, &gpu, &cams, &SplatViewOptions::default())?;
+    let orbit_cams = orbit::cameras(&out.scene, &cams, args.frames, (w, h), UP)?;
+    let frames = render_splats(ctx, &gpu, &orbit_cams, &SplatViewOptions::default())?;
+    finish(bar, t, timings, "renders");
+
+    let (bar, t) = stage("writing files");
+    stylos::splat::ply::write_ply(dir.join("scene.ply"), &out.scene)?;
+    rgbd::write(&dir.join("content"), &out.views)?;
+    outputs::write_frames(&dir.join("frames"), &frames)?;
+    outputs::write_gif(&dir.join("orbit.gif"), &frames)?;
+    let renders: Vec<Rgb8> = at_content.iter().map(|v| v.rgb.clone()).collect();
+    outputs::write_sheet(
+        &dir.join("sheet.png"),
+        &out.views,
+        &renders,
+        &frames[..frames.len().min(out.views.len())],
+        Some(&style_image),
+    )?;
+    finish(bar, t, timings, "files");
+    eprintln!(
+        "{} photos of {w}x{h} → {} points → {} Gaussians; {} orbit frames",
+        out.views.len(),
+        out.points,
+        out.scene.len(),
+        frames.len()
+    );
+    Ok(serde_json::json!({
+        "model": model.display().to_string(),
+        "views": out.views.len(),
+        "size": [w, h],
+        "points": out.points,
+        "gaussians": out.scene.len(),
+        "voxel_size": net.config.voxel_size,
+        "frames": frames.len(),
+        "forward_ms": forward_ms,
+        "weight_bytes": net.weight_bytes,
+    }))
+}

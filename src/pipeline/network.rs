@@ -1,0 +1,224 @@
+//! The paper's network end to end: unposed photos and one style image → cameras, depth and a
+//! stylized Gaussian scene in one forward pass (`STYLOS-MODEL.md` §14): the token stages, the camera
+//! head, the three DPT heads (view by view), unprojection, GPU voxel fusion of the raw features
+//! and the Gaussian adapter. Weights come from a checkpoint folder (`config.json` +
+//! `model.safetensors`), checked tensor by tensor before anything runs.
+use std::path::Path;
+
+use stylos_gpu::{Batch, GpuContext, Tensor};
+use stylos_model::stylos::blocks::Loader;
+use stylos_model::stylos::camera::{CameraHead, PredictedCamera};
+use stylos_model::stylos::checkpoint::PREFIX;
+use stylos_model::stylos::dpt::DptHead;
+use stylos_model::stylos::encoder::{TokenStages, imagenet_normalize};
+use stylos_model::stylos::gaussians::{AdapterParams, FEATURES, adapt, pixels};
+use stylos_model::stylos::{CheckpointInfo, StylosConfig, StylosError};
+use stylos_nn::weights::WeightFile;
+use stylos_scene::{ContentView, Rgb8};
+use stylos_splat::camera::{Camera, Intrinsics};
+use stylos_splat::fusion::fuse;
+use stylos_splat::scene::GaussianScene;
+
+use super::{PipelineError, Result};
+
+/// A loaded Stylos checkpoint.
+pub struct StylosNetwork {
+    pub config: StylosConfig,
+    stages: TokenStages,
+    camera: CameraHead,
+    depth: DptHead,
+    geometry: DptHead,
+    colour: DptHead,
+    /// Bytes of the weights as stored.
+    pub weight_bytes: u64,
+}
+
+/// What one forward pass gives.
+pub struct NetworkOutput {
+    pub scene: GaussianScene,
+    /// The predicted cameras of the content views, and each view with its predicted depth.
+    pub views: Vec<ContentView>,
+    /// Pixels before fusion.
+    pub points: usize,
+}
+
+fn model_err(e: StylosError) -> PipelineError {
+    PipelineError::Input(e.to_string())
+}
+
+impl StylosNetwork {
+    /// Opens and checks the checkpoint folder `dir`, then loads every weight.
+    pub fn open(ctx: &GpuContext, dir: &Path) -> Result<Self> {
+        let info = CheckpointInfo::open(dir).map_err(model_err)?;
+        let file =
+            WeightFile::open(&info.table.path).map_err(|e| PipelineError::Input(e.to_string()))?;
+        let l = Loader {
+            ctx,
+            file: &file,
+            prefix: PREFIX,
+        };
+        let c = &info.config;
+        let weight_bytes = info
+            .table
+            .tensors
+            .values()
+            .map(|t| t.offsets.1 - t.offsets.0)
+            .sum();
+        Ok(Self {
+            stages: TokenStages::load(ctx, c, &file).map_err(model_err)?,
+            camera: CameraHead::load(&l, &c.camera_head).map_err(model_err)?,
+            depth: DptHead::load(&l, "depth_head", &c.depth_head).map_err(model_err)?,
+            geometry: DptHead::load(&l, "gaussian_param_head", &c.gaussian_head)
+                .map_err(model_err)?,
+            colour: DptHead::load(&l, "style_gaussian_param_head", &c.style_head)
+                .map_err(model_err)?,
+            config: c.clone(),
+            weight_bytes,
+        })
+    }
+
+    /// A rough upper bound of the activations of a forward pass over `views` of `w × h` (the DPT
+    /// heads run view by view): the widest per-view map of each stage, in bytes.
+    pub fn activation_bytes(&self, views: usize, (w, h): (usize, usize)) -> u64 {
+        let c = self.config.aggregator.embed_dim as u64;
+        let p = (w / 14 * (h / 14) + 5) as u64;
+        let taps = (self.config.aggregator.intermediate_layer_idx.len() + 1) as u64;
+        let tokens = views as u64 * p * c * 4 * (2 * taps + 12);
+        let head = (self.config.depth_head.features as u64) * (w * h) as u64 / 4 * 4 * 8;
+        tokens + head
+    }
+
+    /// One forward pass: content views (RGB only, all one size with sides multiples of 14) and a
+    /// style image of the same size.
+    pub fn run(&self, ctx: &GpuContext, content: &[Rgb8], style: &Rgb8) -> Result<NetworkOutput> {
+        let first = content
+            .first()
+            .ok_or_else(|| PipelineError::Input("no content views".into()))?;
+        let (w, h) = (first.width as usize, first.height as usize);
+        if content
+            .iter()
+            .any(|v| (v.width, v.height) != (first.width, first.height))
+            || (style.width, style.height) != (first.width, first.height)
+        {
+            return Err(PipelineError::Input(
+                "the content views and the style image must all have one size".into(),
+            ));
+        }
+        let s = content.len();
+        let planar: Vec<f32> = content.iter().flat_map(|v| v.planar()).collect();
+        let style_planar = style.planar();
+        let mut b = Batch::new(ctx);
+        let tokens = self
+            .stages
+            .forward(&mut b, &planar, s, (h, w), &style_planar)
+            .map_err(model_err)?;
+        let last = tokens
+            .taps
+            .last()
+            .ok_or_else(|| PipelineError::Input("the aggregator gave no taps".into()))?;
+        let poses = self.camera.forward(&mut b, last).map_err(model_err)?;
+        let pose = poses
+            .activated
+            .last()
+            .ok_or_else(|| PipelineError::Input("the camera head ran no iteration".into()))?
+            .clone();
+        b.submit()?;
+        let enc = pose.to_f32_vec(ctx)?;
+        let cams: Vec<PredictedCamera> = enc
+            .chunks(9)
+            .map(|e| PredictedCamera::from_pose(e, w, h))
+            .collect();
+        // The heads view by view: their full-resolution maps are the largest activations.
+        let grid = (h / 14, w / 14);
+        let normed = imagenet_normalize(&planar, h * w);
+        let (mut depth_raw, mut geo_raw, mut colour_raw) = (Vec::new(), Vec::new(), Vec::new());
+        for v in 0..s {
+            let mut b = Batch::new(ctx);
+            let pick = |b: &mut Batch, taps: &[Tensor]| -> Result<Vec<Tensor>> {
+                taps.iter()
+                    .map(|t| {
+                        Ok(stylos_nn::channels::slice_channels(
+                            b,
+                            &t.reshape(&[1, s, t.numel() / s])?,
+                            v,
+                            v + 1,
+                        )?
+                        .reshape(&[1, t.shape()[1], t.shape()[2]])?)
+                    })
+                    .collect()
+            };
+            let taps = pick(&mut b, &tokens.taps)?;
+            let style_taps = pick(&mut b, &tokens.style_taps)?;
+            let plane = 3 * h * w;
+            let image = Tensor::from_f32(ctx, &[1, 3, h, w], &normed[v * plane..(v + 1) * plane])?;
+            let d = self
+                .depth
+                .forward(&mut b, &taps, grid, &image)
+                .map_err(model_err)?;
+            let g = self
+                .geometry
+                .forward(&mut b, &taps, grid, &image)
+                .map_err(model_err)?;
+            let c = self
+                .colour
+                .forward(&mut b, &style_taps, grid, &image)
+                .map_err(model_err)?;
+            b.submit()?;
+            let got = ctx.read_all(&[&d.raw, &g.raw, &c.raw])?;
+            depth_raw.extend_from_slice(&got[0]);
+            geo_raw.extend_from_slice(&got[1]);
+            colour_raw.extend_from_slice(&got[2]);
+        }
+        let px = pixels(&depth_raw, &geo_raw, &colour_raw, &cams, (h, w));
+        let n = px.conf.len();
+        let flat: Vec<f32> = px.points.iter().flatten().copied().collect();
+        let tp = Tensor::from_f32(ctx, &[n, 3], &flat)?;
+        let tc = Tensor::from_f32(ctx, &[n], &px.conf)?;
+        let tf = Tensor::from_f32(ctx, &[n, FEATURES], &px.feats)?;
+        let fused = fuse(ctx, &tp, &tc, &[&tf], self.config.voxel_size)?;
+        let got = ctx.read_all(&[&fused.means, &fused.features[0]])?;
+        let means: Vec<[f32; 3]> = got[0].chunks(3).map(|m| [m[0], m[1], m[2]]).collect();
+        let g = adapt(&means, &got[1], &AdapterParams::default());
+        let scene = GaussianScene {
+            means: g.means,
+            scales: g.scales,
+            rotations: g
+                .rotations_xyzw
+                .iter()
+                .map(|&[x, y, z, w]| [w, x, y, z])
+                .collect(),
+            opacities: g.opacities,
+            sh_degree: 0,
+            sh: g.harmonics,
+        };
+        scene.validate()?;
+        let plane = h * w;
+        let views = content
+            .iter()
+            .zip(&cams)
+            .enumerate()
+            .map(|(v, (rgb, cam))| {
+                let k = Intrinsics {
+                    fx: cam.k[0][0],
+                    fy: cam.k[1][1],
+                    cx: cam.k[0][2],
+                    cy: cam.k[1][2],
+                    width: w as u32,
+                    height: h as u32,
+                };
+                let r = [0, 1, 2].map(|i| [cam.w2c[i][0], cam.w2c[i][1], cam.w2c[i][2]]);
+                let t = [0, 1, 2].map(|i| cam.w2c[i][3]);
+                ContentView {
+                    rgb: rgb.clone(),
+                    depth: Some(px.depth[v * plane..(v + 1) * plane].to_vec()),
+                    camera: Some(Camera::from_rotation_translation(k, r, t)),
+                }
+            })
+            .collect();
+        Ok(NetworkOutput {
+            scene,
+            views,
+            points: n,
+        })
+    }
+}
