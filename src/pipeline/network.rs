@@ -91,14 +91,25 @@ impl StylosNetwork {
     /// One forward pass: content views (RGB only, all one size with sides multiples of 14) and a
     /// style image of the same size.
     pub fn run(&self, ctx: &GpuContext, content: &[Rgb8], style: &Rgb8) -> Result<NetworkOutput> {
+        self.run_mix(ctx, content, &[(style, 1.0)])
+    }
+
+    /// [`run`](Self::run) with a weighted mix of style images (weights summing to 1), blended in
+    /// the style tokens: two styles for a blend, a content view among them for less strength.
+    pub fn run_mix(
+        &self,
+        ctx: &GpuContext,
+        content: &[Rgb8],
+        styles: &[(&Rgb8, f32)],
+    ) -> Result<NetworkOutput> {
         let first = content
             .first()
             .ok_or_else(|| PipelineError::Input("no content views".into()))?;
         let (w, h) = (first.width as usize, first.height as usize);
         if content
             .iter()
+            .chain(styles.iter().map(|s| s.0))
             .any(|v| (v.width, v.height) != (first.width, first.height))
-            || (style.width, style.height) != (first.width, first.height)
         {
             return Err(PipelineError::Input(
                 "the content views and the style image must all have one size".into(),
@@ -106,11 +117,16 @@ impl StylosNetwork {
         }
         let s = content.len();
         let planar: Vec<f32> = content.iter().flat_map(|v| v.planar()).collect();
-        let style_planar = style.planar();
+        let style_planar: Vec<Vec<f32>> = styles.iter().map(|s| s.0.planar()).collect();
+        let mix: Vec<(&[f32], f32)> = style_planar
+            .iter()
+            .zip(styles)
+            .map(|(p, s)| (p.as_slice(), s.1))
+            .collect();
         let mut b = Batch::new(ctx);
         let tokens = self
             .stages
-            .forward(&mut b, &planar, s, (h, w), &style_planar)
+            .forward_mix(&mut b, &planar, s, (h, w), &mix)
             .map_err(model_err)?;
         let last = tokens
             .taps

@@ -78,7 +78,7 @@ struct Args {
     metrics: bool,
     /// A Stylos checkpoint folder (config.json + model.safetensors): run the paper's network on the
     /// photos of --content (unposed) with --style (default: the shipped swirls painting).
-    #[arg(long, conflicts_with_all = ["builtin_style", "blend", "metrics"])]
+    #[arg(long, conflicts_with_all = ["builtin_style", "metrics"])]
     model: Option<PathBuf>,
 }
 

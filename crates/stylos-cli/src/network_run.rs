@@ -57,7 +57,29 @@ pub fn produce(
         }
     };
     let style = photos::fit(&style_rgb, Fit::Square)?;
+    let blend = args
+        .blend
+        .as_ref()
+        .map(|p| -> Result<Rgb8> {
+            let img = photos::load(Path::new(p))
+                .with_context(|| "--blend with --model takes an image path")?;
+            Ok(photos::fit(&img, Fit::Square)?)
+        })
+        .transpose()?;
     finish(bar, t, timings, "photos");
+    if views.is_empty() {
+        bail!("{}: no photos", content.display());
+    }
+    // Style weights: the blend between the two styles, then the strength against the first
+    // content view's own look.
+    let s = args.strength;
+    let mut styles: Vec<(&Rgb8, f32)> = match &blend {
+        Some(other) => vec![(&style, (1.0 - args.mix) * s), (other, args.mix * s)],
+        None => vec![(&style, s)],
+    };
+    if s < 1.0 {
+        styles.push((&views[0].rgb, 1.0 - s));
+    }
     let (w, h) = (views[0].width(), views[0].height());
     let act = net.activation_bytes(views.len(), (w as usize, h as usize));
     eprintln!(
@@ -70,7 +92,7 @@ pub fn produce(
     let t0 = Instant::now();
     let rgb: Vec<Rgb8> = views.iter().map(|v| v.rgb.clone()).collect();
     let out = net
-        .run(ctx, &rgb, &style)
+        .run_mix(ctx, &rgb, &styles)
         .context("running the Stylos network")?;
     let forward_ms = t0.elapsed().as_secs_f64() * 1e3;
     finish(bar, t, timings, "forward pass");

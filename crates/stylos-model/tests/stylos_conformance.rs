@@ -318,3 +318,59 @@ fn token_stages_match_the_original() {
         assert_eq!(t.style_taps.len(), stored("style.tap"), "{name}");
     }
 }
+
+#[test]
+fn style_blends_mix_the_style_tokens() {
+    // kv of a blend is the blend of the kvs; the ends of a blend are the single styles, and small
+    // steps move the colour head's inputs (the style taps) by small amounts.
+    let Some(case) = cases().into_iter().next() else {
+        return;
+    };
+    let ctx = GpuContext::new(&GpuOptions::default()).unwrap();
+    let info = CheckpointInfo::open(&case).unwrap();
+    let weights = WeightFile::open(&info.table.path).unwrap();
+    let stages = TokenStages::load(&ctx, &info.config, &weights).unwrap();
+    let inputs = WeightFile::open(case.join("inputs.safetensors")).unwrap();
+    let (cs, content) = inputs.f32("content_images", None).unwrap();
+    let (_, a) = inputs.f32("style_image", None).unwrap();
+    let plane = 3 * cs[2] * cs[3];
+    let b_img = content[..plane].to_vec();
+    let run = |mix: &[(&[f32], f32)]| {
+        let mut b = Batch::new(&ctx);
+        let t = stages
+            .forward_mix(&mut b, &content, cs[0], (cs[2], cs[3]), mix)
+            .unwrap();
+        b.submit().unwrap();
+        let got = ctx
+            .read_all(&[&t.kv, t.style_taps.last().unwrap()])
+            .unwrap();
+        (got[0].clone(), got[1].clone())
+    };
+    let diff = |x: &[f32], y: &[f32]| {
+        x.iter()
+            .zip(y)
+            .map(|(p, q)| (p - q).abs())
+            .fold(0.0f32, f32::max)
+    };
+    let (kv_a, tap_a) = run(&[(&a, 1.0)]);
+    let (kv_b, tap_b) = run(&[(&b_img, 1.0)]);
+    let (kv_0, tap_0) = run(&[(&a, 1.0), (&b_img, 0.0)]);
+    assert!(diff(&kv_0, &kv_a) < 1e-6 && diff(&tap_0, &tap_a) < 1e-5);
+    let (kv_h, _) = run(&[(&a, 0.5), (&b_img, 0.5)]);
+    let mid: Vec<f32> = kv_a
+        .iter()
+        .zip(&kv_b)
+        .map(|(x, y)| 0.5 * x + 0.5 * y)
+        .collect();
+    assert!(diff(&kv_h, &mid) < 1e-5, "blended kv {}", diff(&kv_h, &mid));
+    let ends = diff(&tap_a, &tap_b);
+    let (_, tap_step) = run(&[(&a, 0.9), (&b_img, 0.1)]);
+    let step = diff(&tap_step, &tap_a);
+    assert!(ends > 1e-2 && step < 0.5 * ends, "step {step} of {ends}");
+    let mut b = Batch::new(&ctx);
+    assert!(
+        stages
+            .forward_mix(&mut b, &content, cs[0], (cs[2], cs[3]), &[(&a, 0.7)])
+            .is_err()
+    );
+}

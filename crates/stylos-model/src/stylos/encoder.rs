@@ -169,16 +169,42 @@ impl TokenStages {
         b: &mut Batch,
         content: &[f32],
         views: usize,
-        (h, w): (usize, usize),
+        hw: (usize, usize),
         style: &[f32],
     ) -> Result<Tokens> {
+        self.forward_mix(b, content, views, hw, &[(style, 1.0)])
+    }
+
+    /// [`forward`](Self::forward) with a weighted mix of style images: the style keys and values
+    /// (registers and patch tokens after the shared DINOv2, §6) are blended, `Σ wᵢ·kvᵢ`, before the
+    /// CrossBlocks. Two styles give a blend; a content view among the styles lowers the strength.
+    /// The weights must be finite, non-negative and sum to 1.
+    pub fn forward_mix(
+        &self,
+        b: &mut Batch,
+        content: &[f32],
+        views: usize,
+        (h, w): (usize, usize),
+        styles: &[(&[f32], f32)],
+    ) -> Result<Tokens> {
+        let total: f32 = styles.iter().map(|s| s.1).sum();
+        if styles.is_empty()
+            || styles.iter().any(|s| !(s.1.is_finite() && s.1 >= 0.0))
+            || (total - 1.0).abs() > 1e-4
+        {
+            return Err(StylosError::Config(format!(
+                "style weights {:?} must be non-negative and sum to 1",
+                styles.iter().map(|s| s.1).collect::<Vec<_>>()
+            )));
+        }
+        let style = styles[0].0;
         let ps = self.dino.patch_size;
         if views == 0 || h == 0 || w == 0 || h % ps != 0 || w % ps != 0 {
             return Err(StylosError::Config(format!(
                 "{views} views of {w}×{h}: need at least one view with sides multiples of {ps}"
             )));
         }
-        if content.len() != views * 3 * h * w || style.len() != 3 * h * w {
+        if content.len() != views * 3 * h * w || styles.iter().any(|s| s.0.len() != 3 * h * w) {
             return Err(StylosError::Config(format!(
                 "images of {} and {} values for {views} content views and one style image of {w}×{h}",
                 content.len(),
@@ -199,7 +225,21 @@ impl TokenStages {
             .forward(b, style, &style_grid, &pos_embed, (h, w))?;
         let (tokens_in, pos) = self.aggregator_input(b, &content_patches, &grid)?;
         let taps = self.aggregate(b, &tokens_in, &pos, &grid)?;
-        let (kv, kv_pos) = self.style_tokens(b, &style_patches, &grid)?;
+        let (mut kv, kv_pos) = self.style_tokens(b, &style_patches, &grid)?;
+        if styles.len() > 1 {
+            let c = self.dino.dim;
+            let weighted = |b: &mut Batch, kv: &Tensor, wt: f32| -> Result<Tensor> {
+                let f = Tensor::from_f32(b.ctx(), &[c], &vec![wt; c])?;
+                Ok(binary(b, kv, &f, BinaryOp::Mul)?)
+            };
+            kv = weighted(b, &kv, styles[0].1)?;
+            for &(img, wt) in &styles[1..] {
+                let (_, patches) = self.dino.forward(b, img, &style_grid, &pos_embed, (h, w))?;
+                let (other, _) = self.style_tokens(b, &patches, &grid)?;
+                let other = weighted(b, &other, wt)?;
+                kv = stylos_nn::elementwise::add(b, &kv, &other)?;
+            }
+        }
         let style_taps = self.stylize(b, &tokens_in, &pos, &kv, &kv_pos, &grid)?;
         let c = self.dino.dim;
         let k = kv.shape()[1];
