@@ -40,6 +40,8 @@ pub struct NetworkOutput {
     pub views: Vec<ContentView>,
     /// Pixels before fusion.
     pub points: usize,
+    /// Wall time of each stage (tokens, camera, heads, fusion), ms.
+    pub stage_ms: Vec<(&'static str, f64)>,
 }
 
 fn model_err(e: StylosError) -> PipelineError {
@@ -52,20 +54,30 @@ impl StylosNetwork {
         let info = CheckpointInfo::open(dir).map_err(model_err)?;
         let file =
             WeightFile::open(&info.table.path).map_err(|e| PipelineError::Input(e.to_string()))?;
+        Self::from_weights(ctx, &info.config, &file)
+    }
+
+    /// From weights already checked against `config` (for example random ones of the full-size
+    /// shapes, for benchmarks).
+    pub fn from_weights(
+        ctx: &GpuContext,
+        config: &StylosConfig,
+        file: &WeightFile,
+    ) -> Result<Self> {
         let l = Loader {
             ctx,
-            file: &file,
+            file,
             prefix: PREFIX,
         };
-        let c = &info.config;
-        let weight_bytes = info
-            .table
-            .tensors
-            .values()
-            .map(|t| t.offsets.1 - t.offsets.0)
+        let c = config;
+        let weight_bytes = file
+            .names()
+            .iter()
+            .filter_map(|n| file.info(n))
+            .map(|(d, s)| (d.bitsize() * s.iter().product::<usize>() / 8) as u64)
             .sum();
         Ok(Self {
-            stages: TokenStages::load(ctx, c, &file).map_err(model_err)?,
+            stages: TokenStages::load(ctx, c, file).map_err(model_err)?,
             camera: CameraHead::load(&l, &c.camera_head).map_err(model_err)?,
             depth: DptHead::load(&l, "depth_head", &c.depth_head).map_err(model_err)?,
             geometry: DptHead::load(&l, "gaussian_param_head", &c.gaussian_head)
@@ -86,6 +98,45 @@ impl StylosNetwork {
         let tokens = views as u64 * p * c * 4 * (2 * taps + 12);
         let head = (self.config.depth_head.features as u64) * (w * h) as u64 / 4 * 4 * 8;
         tokens + head
+    }
+
+    /// A clear error when a pass over `views` of `w × h` needs a buffer the adapter cannot bind:
+    /// the aggregator taps `[S, P, 2C]` (all views at once) or a head's widest full-size map (one view).
+    pub fn check_fits(&self, ctx: &GpuContext, views: usize, (w, h): (usize, usize)) -> Result<()> {
+        let limit = ctx.max_binding_bytes();
+        let c = self.config.aggregator.embed_dim;
+        let p = (w / 14) * (h / 14) + 5;
+        let taps = (views * p * 2 * c * 4) as u64;
+        let heads = [
+            &self.config.depth_head,
+            &self.config.gaussian_head,
+            &self.config.style_head,
+        ];
+        let widest = heads
+            .iter()
+            .map(|hc| hc.output_conv1_channels.max(hc.mid_channels))
+            .max()
+            .unwrap_or(0);
+        let map = (widest * w * h * 4) as u64;
+        let mib = |b: u64| b as f64 / (1u64 << 20) as f64;
+        if taps > limit {
+            return Err(PipelineError::Input(format!(
+                "{views} views of {w}x{h} need {:.0} MiB for the aggregator's tokens in one buffer; \
+                 this adapter binds at most {:.0} MiB (use at most {} views)",
+                mib(taps),
+                mib(limit),
+                (limit / (p * 2 * c * 4) as u64).max(1)
+            )));
+        }
+        if map > limit {
+            return Err(PipelineError::Input(format!(
+                "views of {w}x{h} need {:.0} MiB for a head's full-size map; this adapter binds at \
+                 most {:.0} MiB (use smaller photos)",
+                mib(map),
+                mib(limit)
+            )));
+        }
+        Ok(())
     }
 
     /// One forward pass: content views (RGB only, all one size with sides multiples of 14) and a
@@ -116,6 +167,7 @@ impl StylosNetwork {
             ));
         }
         let s = content.len();
+        self.check_fits(ctx, s, (w, h))?;
         let planar: Vec<f32> = content.iter().flat_map(|v| v.planar()).collect();
         let style_planar: Vec<Vec<f32>> = styles.iter().map(|s| s.0.planar()).collect();
         let mix: Vec<(&[f32], f32)> = style_planar
@@ -123,11 +175,24 @@ impl StylosNetwork {
             .zip(styles)
             .map(|(p, s)| (p.as_slice(), s.1))
             .collect();
+        let mut stage_ms = Vec::new();
+        let mut clock = std::time::Instant::now();
+        let mut lap = |name: &'static str, stage_ms: &mut Vec<(&'static str, f64)>| {
+            stage_ms.push((name, clock.elapsed().as_secs_f64() * 1e3));
+            clock = std::time::Instant::now();
+        };
         let mut b = Batch::new(ctx);
         let tokens = self
             .stages
             .forward_mix(&mut b, &planar, s, (h, w), &mix)
             .map_err(model_err)?;
+        b.submit()?;
+        // Waiting on the last style tap ends the token stages.
+        if let Some(t) = tokens.style_taps.last() {
+            t.to_f32_vec(ctx)?;
+        }
+        lap("tokens", &mut stage_ms);
+        let mut b = Batch::new(ctx);
         let last = tokens
             .taps
             .last()
@@ -140,6 +205,7 @@ impl StylosNetwork {
             .clone();
         b.submit()?;
         let enc = pose.to_f32_vec(ctx)?;
+        lap("camera", &mut stage_ms);
         let cams: Vec<PredictedCamera> = enc
             .chunks(9)
             .map(|e| PredictedCamera::from_pose(e, w, h))
@@ -185,6 +251,7 @@ impl StylosNetwork {
             geo_raw.extend_from_slice(&got[1]);
             colour_raw.extend_from_slice(&got[2]);
         }
+        lap("heads", &mut stage_ms);
         let px = pixels(&depth_raw, &geo_raw, &colour_raw, &cams, (h, w));
         let n = px.conf.len();
         let flat: Vec<f32> = px.points.iter().flatten().copied().collect();
@@ -208,6 +275,7 @@ impl StylosNetwork {
             sh: g.harmonics,
         };
         scene.validate()?;
+        lap("fusion", &mut stage_ms);
         let plane = h * w;
         let views = content
             .iter()
@@ -235,6 +303,7 @@ impl StylosNetwork {
             scene,
             views,
             points: n,
+            stage_ms,
         })
     }
 }

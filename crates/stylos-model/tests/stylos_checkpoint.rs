@@ -112,6 +112,9 @@ fn the_released_schema_resolves_and_matches_exactly() {
             assert_eq!(*d, released, "{name}");
         }
         check(&t, &cfg).unwrap();
+        if variant == "geo_input_merger_off" {
+            assert_eq!(cfg, StylosConfig::released());
+        }
         let params: usize = want
             .values()
             .map(|(s, _)| s.iter().product::<usize>())

@@ -211,6 +211,63 @@ impl ConfigOnly {
 pub type Shapes = BTreeMap<String, Vec<usize>>;
 
 impl StylosConfig {
+    /// The released model (`STYLOS-MODEL.md` §2.1, main-branch geometry head without the image
+    /// shortcut): for benchmarks with random weights of the full-size shapes.
+    pub fn released() -> Self {
+        let head = |dim_in, mid_channels, output_dim| HeadConfig {
+            dim_in,
+            features: 256,
+            out_channels: [256, 512, 1024, 1024],
+            output_conv1_channels: 128,
+            mid_channels,
+            output_dim,
+            input_merger: false,
+            norm: HeadNorm::LayerNorm,
+            resize: HeadResize::Deconv,
+        };
+        let only = ConfigOnly::default();
+        Self {
+            dinov2: Dinov2Config {
+                embed_dim: 1024,
+                depth: 24,
+                num_heads: 16,
+                mlp_hidden: 4096,
+                num_register_tokens: 4,
+                patch_size: 14,
+                pos_embed_len: 1370,
+            },
+            aggregator: AggregatorConfig {
+                embed_dim: 1024,
+                depth: 24,
+                num_heads: 16,
+                mlp_hidden: 4096,
+                num_register_tokens: 4,
+                intermediate_layer_idx: only.intermediate_layer_idx.clone(),
+            },
+            style: StyleConfig {
+                order: vec![StyleOrder::Global],
+                depth: 12,
+                num_heads: 16,
+                mlp_hidden: 4096,
+                num_register_tokens: 4,
+                intermediate_layer_idx: only.style_intermediate_layer_idx.clone(),
+            },
+            camera_head: CameraHeadConfig {
+                dim: 2048,
+                trunk_depth: 4,
+                num_heads: 16,
+                mlp_hidden: 8192,
+                pose_branch_hidden: 1024,
+                num_iterations: 4,
+            },
+            depth_head: head(2048, 32, 2),
+            gaussian_head: head(2048, 128, 9),
+            style_head: head(1024, 128, 4),
+            sh_degree: 0,
+            voxel_size: only.voxel_size,
+        }
+    }
+
     /// The configuration that the tensors `shapes` (names without `encoder.`) describe, completed by
     /// `only`. Dimensions come from shapes (head counts from the qk-norm widths, depths from block
     /// indices, variants from which tensors exist, §9.4); an error names what is missing or odd.
@@ -408,5 +465,122 @@ impl StylosConfig {
             )));
         }
         Ok(())
+    }
+}
+
+/// Multiply-adds ×2 of a forward pass, per stage (`STYLOS-MODEL.md` §15.2's formulas).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct StageFlops {
+    /// DINOv2 on the content views and the style image, the aggregator and the style aggregator.
+    pub tokens: f64,
+    pub camera: f64,
+    /// The three DPT heads.
+    pub heads: f64,
+}
+
+impl StylosConfig {
+    /// FLOPs of `views` views of `h × w` and one style image.
+    pub fn flops(&self, views: usize, h: usize, w: usize) -> StageFlops {
+        let f = |v: usize| v as f64;
+        // A pre-norm block over `seqs` sequences of `n` tokens: projections, MLP, attention.
+        let block = |n: f64, seqs: f64, c: f64, hidden: f64| {
+            seqs * (2.0 * n * (4.0 * c * c + 2.0 * c * hidden) + 4.0 * n * n * c)
+        };
+        let ps = self.dinov2.patch_size;
+        let p = f((h / ps) * (w / ps));
+        let c = f(self.aggregator.embed_dim);
+        let d = &self.dinov2;
+        let dino_tokens = 1.0 + f(d.num_register_tokens) + p;
+        let images = f(views + 1);
+        let dino = images
+            * (f(d.depth) * block(dino_tokens, 1.0, f(d.embed_dim), f(d.mlp_hidden))
+                + 2.0 * p * f(3 * ps * ps) * f(d.embed_dim));
+        let a = &self.aggregator;
+        let tokens = 1.0 + f(a.num_register_tokens) + p;
+        let s = f(views);
+        let hidden = f(a.mlp_hidden);
+        let agg = f(a.depth) * (block(tokens, s, c, hidden) + block(s * tokens, 1.0, c, hidden));
+        let st = &self.style;
+        let k = f(st.num_register_tokens) + p;
+        let cross = |n: f64, seqs: f64| {
+            seqs * (2.0 * n * 4.0 * c * c
+                + 4.0 * n * n * c
+                + 2.0 * n * 2.0 * c * c
+                + 2.0 * k * 2.0 * c * c
+                + 4.0 * n * k * c
+                + 2.0 * n * 2.0 * c * f(st.mlp_hidden))
+        };
+        let style: f64 = st
+            .order
+            .iter()
+            .map(|o| match o {
+                StyleOrder::Global => cross(s * tokens, 1.0),
+                StyleOrder::Frame => cross(tokens, s),
+            })
+            .sum::<f64>()
+            * f(st.depth);
+        let ch = &self.camera_head;
+        let dc = f(ch.dim);
+        let camera = f(ch.num_iterations)
+            * (f(ch.trunk_depth) * block(s, 1.0, dc, f(ch.mlp_hidden))
+                + 2.0 * s * dc * 3.0 * dc
+                + 2.0 * s * 9.0 * dc
+                + 2.0 * s * (dc * f(ch.pose_branch_hidden) + f(ch.pose_branch_hidden) * 9.0));
+        let (gh, gw) = (f(h / ps), f(w / ps));
+        let head = |hc: &HeadConfig| -> f64 {
+            let fe = f(hc.features);
+            let oc = hc.out_channels.map(f);
+            // Level sizes in pixels: 4×, 2×, 1×, ½× the patch grid.
+            let px = [
+                16.0 * gh * gw,
+                4.0 * gh * gw,
+                gh * gw,
+                (gh / 2.0).ceil() * (gw / 2.0).ceil(),
+            ];
+            let mut total = 0.0;
+            for l in 0..4 {
+                total += 2.0 * gh * gw * f(hc.dim_in) * oc[l];
+                total += match l {
+                    0 => 2.0 * gh * gw * oc[0] * oc[0] * 16.0,
+                    1 => 2.0 * gh * gw * oc[1] * oc[1] * 4.0,
+                    3 => 2.0 * px[3] * 9.0 * oc[3] * oc[3],
+                    _ => 0.0,
+                };
+                total += 2.0 * px[l] * 9.0 * oc[l] * fe;
+            }
+            // Fusion: residual units (two 3×3 convs each) and 1×1 out convs; refinenet1 ends at 8×.
+            let unit = |n: f64| 2.0 * 2.0 * n * 9.0 * fe * fe;
+            total += unit(px[3]) + 2.0 * px[2] * fe * fe;
+            total += 2.0 * unit(px[2]) + 2.0 * px[1] * fe * fe;
+            total += 2.0 * unit(px[1]) + 2.0 * px[0] * fe * fe;
+            total += 2.0 * unit(px[0]) + 2.0 * 4.0 * px[0] * fe * fe;
+            let c1 = f(hc.output_conv1_channels);
+            total += 2.0 * 4.0 * px[0] * 9.0 * fe * c1;
+            let full = f(h * w);
+            total += 2.0 * full * 9.0 * c1 * f(hc.mid_channels)
+                + 2.0 * full * f(hc.mid_channels) * f(hc.output_dim);
+            total * s
+        };
+        StageFlops {
+            tokens: dino + agg + style,
+            camera,
+            heads: head(&self.depth_head) + head(&self.gaussian_head) + head(&self.style_head),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn flops_agree_with_the_measured_totals() {
+        // §15.2, 4 views of 448² and one style image (measured with PyTorch's flop counter):
+        // tokens 2.91 + 0.73 + 2.90 + 4.15 + 2.54, camera 0.007, heads 0.89 + 1.07 + 1.05 TFLOP.
+        let f = StylosConfig::released().flops(4, 448, 448);
+        let near = |got: f64, want: f64| (got / 1e12 / want - 1.0).abs() < 0.06;
+        assert!(near(f.tokens, 13.23), "tokens {:.3e}", f.tokens);
+        assert!(near(f.heads, 3.01), "heads {:.3e}", f.heads);
+        assert!(f.camera > 1e9 && f.camera < 2e10, "camera {:.3e}", f.camera);
     }
 }

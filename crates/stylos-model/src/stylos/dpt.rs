@@ -108,11 +108,6 @@ impl DptHead {
                 },
             })
         };
-        if cfg.resize != HeadResize::Deconv {
-            return Err(StylosError::Config(format!(
-                "{name}: bilinear resize layers are not supported yet"
-            )));
-        }
         let unit = |r: usize, u: usize| -> Result<(Conv, Conv)> {
             let p = format!("scratch.refinenet{r}.resConfUnit{u}");
             Ok((
@@ -132,12 +127,20 @@ impl DptHead {
             projects: (0..4)
                 .map(|i| conv(&format!("projects.{i}"), true))
                 .collect::<Result<_>>()?,
-            resize: [
-                Some(conv("resize_layers.0", true)?),
-                Some(conv("resize_layers.1", true)?),
-                None,
-                Some(conv("resize_layers.3", true)?),
-            ],
+            resize: match cfg.resize {
+                HeadResize::Deconv => [
+                    Some(conv("resize_layers.0", true)?),
+                    Some(conv("resize_layers.1", true)?),
+                    None,
+                    Some(conv("resize_layers.3", true)?),
+                ],
+                HeadResize::Bilinear => [
+                    Some(conv("resize_layers.0.conv", true)?),
+                    Some(conv("resize_layers.1.conv", true)?),
+                    None,
+                    Some(conv("resize_layers.3", true)?),
+                ],
+            },
             layer_rn: (1..=4)
                 .map(|i| conv(&format!("scratch.layer{i}_rn"), false))
                 .collect::<Result<_>>()?,
@@ -204,6 +207,12 @@ impl DptHead {
             let pe = pos(b, oc, rows, cols)?;
             let x = binary(b, &x, &pe, BinaryOp::Add)?;
             let x = match (l, &self.resize[l]) {
+                (0 | 1, Some(c)) if self.cfg.resize == HeadResize::Bilinear => {
+                    // Bilinear ×4 / ×2 (align corners), then a 3×3 conv (§9.4's `bilinear`).
+                    let f = if l == 0 { 4 } else { 2 };
+                    let up = resize_bilinear(b, &x, (f * rows, f * cols), true)?;
+                    c.same(b, &up, Activation::None)?
+                }
                 (0 | 1, Some(c)) => {
                     conv_transpose2d(b, &x, &c.weight, c.bias.as_ref(), Activation::None)?
                 }
