@@ -44,9 +44,8 @@ fn random_checkpoint(cfg: &StylosConfig) -> Vec<u8> {
             0.0
         } else if shape.len() >= 2 && name.ends_with(".weight") {
             (3.0 / fan_in as f32).sqrt()
-        } else if name.ends_with(".bias") {
-            0.0
-        } else if name.ends_with(".weight") {
+        } else if name.ends_with(".bias") || name.ends_with(".weight") {
+            // Biases 0, norm gains exactly 1 (set below).
             0.0
         } else {
             0.1
@@ -90,7 +89,7 @@ fn random_checkpoint(cfg: &StylosConfig) -> Vec<u8> {
         );
     }
     let mut text = serde_json::Value::Object(header).to_string();
-    while text.len() % 8 != 0 {
+    while !text.len().is_multiple_of(8) {
         text.push(' ');
     }
     let mut file = (text.len() as u64).to_le_bytes().to_vec();
