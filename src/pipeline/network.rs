@@ -11,7 +11,7 @@ use stylos_model::stylos::camera::{CameraHead, PredictedCamera};
 use stylos_model::stylos::checkpoint::PREFIX;
 use stylos_model::stylos::dpt::DptHead;
 use stylos_model::stylos::encoder::{TokenStages, imagenet_normalize};
-use stylos_model::stylos::gaussians::{AdapterParams, FEATURES, adapt, pixels};
+use stylos_model::stylos::gaussians::{AdapterParams, FEATURES, PixelBuffers, adapt};
 use stylos_model::stylos::{CheckpointInfo, StylosConfig, StylosError};
 use stylos_nn::weights::WeightFile;
 use stylos_scene::{ContentView, Rgb8};
@@ -213,7 +213,7 @@ impl StylosNetwork {
         // The heads view by view: their full-resolution maps are the largest activations.
         let grid = (h / 14, w / 14);
         let normed = imagenet_normalize(&planar, h * w);
-        let (mut depth_raw, mut geo_raw, mut colour_raw) = (Vec::new(), Vec::new(), Vec::new());
+        let px = PixelBuffers::new(ctx, s, (h, w)).map_err(model_err)?;
         for v in 0..s {
             let mut b = Batch::new(ctx);
             let pick = |b: &mut Batch, taps: &[Tensor]| -> Result<Vec<Tensor>> {
@@ -245,23 +245,35 @@ impl StylosNetwork {
                 .colour
                 .forward(&mut b, &style_taps, grid, &image)
                 .map_err(model_err)?;
+            // Depth, world points and raw features of the view, written in place for fusion.
+            px.record_view(&mut b, v, [&d.raw, &g.raw, &c.raw], &cams[v])
+                .map_err(model_err)?;
             b.submit()?;
-            let got = ctx.read_all(&[&d.raw, &g.raw, &c.raw])?;
-            depth_raw.extend_from_slice(&got[0]);
-            geo_raw.extend_from_slice(&got[1]);
-            colour_raw.extend_from_slice(&got[2]);
         }
         lap("heads", &mut stage_ms);
-        let px = pixels(&depth_raw, &geo_raw, &colour_raw, &cams, (h, w));
-        let n = px.conf.len();
-        let flat: Vec<f32> = px.points.iter().flatten().copied().collect();
-        let tp = Tensor::from_f32(ctx, &[n, 3], &flat)?;
-        let tc = Tensor::from_f32(ctx, &[n], &px.conf)?;
-        let tf = Tensor::from_f32(ctx, &[n, FEATURES], &px.feats)?;
-        let fused = fuse(ctx, &tp, &tc, &[&tf], self.config.voxel_size)?;
-        let got = ctx.read_all(&[&fused.means, &fused.features[0]])?;
+        let n = s * h * w;
+        let fused = fuse(
+            ctx,
+            &px.points,
+            &px.conf,
+            &[&px.geo_feats, &px.colour_feats],
+            self.config.voxel_size,
+        )?;
+        let got = ctx.read_all(&[
+            &fused.means,
+            &fused.features[0],
+            &fused.features[1],
+            &px.depth,
+        ])?;
         let means: Vec<[f32; 3]> = got[0].chunks(3).map(|m| [m[0], m[1], m[2]]).collect();
-        let g = adapt(&means, &got[1], &AdapterParams::default());
+        let feats: Vec<f32> = got[1]
+            .chunks(8)
+            .zip(got[2].chunks(3))
+            .flat_map(|(a, b)| a.iter().chain(b).copied())
+            .collect();
+        debug_assert_eq!(feats.len(), means.len() * FEATURES);
+        let depth = &got[3];
+        let g = adapt(&means, &feats, &AdapterParams::default());
         let scene = GaussianScene {
             means: g.means,
             scales: g.scales,
@@ -294,7 +306,7 @@ impl StylosNetwork {
                 let t = [0, 1, 2].map(|i| cam.w2c[i][3]);
                 ContentView {
                     rgb: rgb.clone(),
-                    depth: Some(px.depth[v * plane..(v + 1) * plane].to_vec()),
+                    depth: Some(depth[v * plane..(v + 1) * plane].to_vec()),
                     camera: Some(Camera::from_rotation_translation(k, r, t)),
                 }
             })

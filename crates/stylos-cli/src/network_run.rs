@@ -135,6 +135,11 @@ pub fn produce(
         "voxel_size": net.config.voxel_size,
         "frames": frames.len(),
         "forward_ms": forward_ms,
+        "forward_stages_ms": out
+            .stage_ms
+            .iter()
+            .map(|(k, v)| (k.to_string(), serde_json::json!(v)))
+            .collect::<serde_json::Map<_, _>>(),
         "weight_bytes": net.weight_bytes,
     }))
 }

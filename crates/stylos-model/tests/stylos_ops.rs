@@ -133,3 +133,80 @@ fn residual_unit_and_fusion_block_match_the_original() {
         .unwrap();
     assert!(max_rel(&got[0], &textbook) > 1e-3);
 }
+
+#[test]
+fn gpu_pixels_match_the_cpu_reference() {
+    use stylos_model::stylos::camera::PredictedCamera;
+    use stylos_model::stylos::gaussians::{PixelBuffers, pixels};
+    let ctx = GpuContext::new(&GpuOptions::default()).unwrap();
+    let mut seed = 7u32;
+    let mut rnd = move || {
+        seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+        (seed >> 8) as f32 / (1 << 24) as f32 - 0.5
+    };
+    for (views, h, w) in [(2usize, 5usize, 7usize), (1, 1, 1), (3, 16, 12)] {
+        let plane = h * w;
+        let mut maps = |c: usize| -> Vec<f32> { (0..views * c * plane).map(|_| rnd()).collect() };
+        let (d, g, c) = (maps(2), maps(9), maps(4));
+        let cams: Vec<PredictedCamera> = (0..views)
+            .map(|_| {
+                let enc = [
+                    rnd(),
+                    rnd(),
+                    rnd(),
+                    rnd() * 0.3,
+                    rnd() * 0.3,
+                    rnd() * 0.3,
+                    1.0,
+                    0.9 + rnd(),
+                    1.0 + rnd(),
+                ];
+                PredictedCamera::from_pose(&enc, w, h)
+            })
+            .collect();
+        let want = pixels(&d, &g, &c, &cams, (h, w));
+        let buffers = PixelBuffers::new(&ctx, views, (h, w)).unwrap();
+        let mut b = Batch::new(&ctx);
+        let view = |m: &[f32], ch: usize, v: usize| {
+            let n = ch * plane;
+            Tensor::from_f32(&ctx, &[1, ch, h, w], &m[v * n..(v + 1) * n]).unwrap()
+        };
+        for (v, cam) in cams.iter().enumerate() {
+            let raws = [view(&d, 2, v), view(&g, 9, v), view(&c, 4, v)];
+            buffers
+                .record_view(&mut b, v, [&raws[0], &raws[1], &raws[2]], cam)
+                .unwrap();
+        }
+        b.submit().unwrap();
+        let got = ctx
+            .read_all(&[
+                &buffers.depth,
+                &buffers.points,
+                &buffers.conf,
+                &buffers.geo_feats,
+                &buffers.colour_feats,
+            ])
+            .unwrap();
+        let what = format!("{views}×{h}×{w}");
+        assert!(max_rel(&got[0], &want.depth) <= 1e-6, "depth {what}");
+        let points: Vec<f32> = want.points.iter().flatten().copied().collect();
+        assert!(max_rel(&got[1], &points) <= 1e-5, "points {what}");
+        assert_eq!(got[2], want.conf, "conf {what}");
+        let feats: Vec<f32> = got[3]
+            .chunks(8)
+            .zip(got[4].chunks(3))
+            .flat_map(|(a, b)| a.iter().chain(b).copied())
+            .collect();
+        assert_eq!(feats, want.feats, "features {what}");
+    }
+    // A map of the wrong size is refused.
+    let buffers = PixelBuffers::new(&ctx, 1, (4, 4)).unwrap();
+    let bad = Tensor::zeros(&ctx, &[1, 2, 4, 5], stylos_gpu::DType::F32).unwrap();
+    let mut b = Batch::new(&ctx);
+    let cam = PredictedCamera::from_pose(&[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0], 4, 4);
+    assert!(
+        buffers
+            .record_view(&mut b, 0, [&bad, &bad, &bad], &cam)
+            .is_err()
+    );
+}

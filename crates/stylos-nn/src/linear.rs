@@ -103,13 +103,20 @@ pub fn linear(b: &mut Batch, x: &Tensor, w: &Tensor, opts: LinearOptions) -> Res
         .u(0);
 
     const SMALL_OUTPUT: usize = 8192;
+    const SMALL_WORK: usize = 1 << 22;
     let eight_wide =
         ctx.caps.subgroups && ctx.caps.subgroup_min_size == 8 && ctx.caps.subgroup_max_size == 8;
     let kernel = match opts.kernel {
         GemmKernel::Auto if !k.is_multiple_of(4) => GemmKernel::AnyK,
-        // A few outputs (style heads, GEMV): one invocation per output beats a tile mostly empty
-        // (the subgroup kernel's 32 × 512 tile costs 0.27 ms on lavapipe for a [1, 100] × [100, 32]).
-        GemmKernel::Auto if m * n * batches <= SMALL_OUTPUT => GemmKernel::AnyK,
+        // Small products (style heads): one invocation per output beats a tile mostly empty (the
+        // subgroup kernel's 32 × 512 tile costs 0.27 ms on lavapipe for [1, 100] × [100, 32], one per
+        // output 0.11 ms). Long dot products still want the tiles: [1, 2048] × [2048, 8192] takes
+        // 43 ms one per output, 24 ms on the subgroup kernel.
+        GemmKernel::Auto
+            if m * n * batches <= SMALL_OUTPUT && m * n * k * batches <= SMALL_WORK =>
+        {
+            GemmKernel::AnyK
+        }
         GemmKernel::Auto if eight_wide => GemmKernel::Subgroup,
         GemmKernel::Auto => GemmKernel::Tiled,
         GemmKernel::Subgroup if !eight_wide => {

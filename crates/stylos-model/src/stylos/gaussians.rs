@@ -1,7 +1,10 @@
 //! From the heads' raw maps to Gaussians (`STYLOS-MODEL.md` §4): depth → world points with integer
 //! pixel coordinates (§4.1), the 11 raw per-pixel features and the fusion logit (§4.2), and, after
 //! voxel fusion (§5, done by the splatting crate's GPU fusion), the Gaussian adapter (§4.3).
+use stylos_gpu::{Batch, DType, GpuContext, Grid, Tensor};
+
 use super::camera::PredictedCamera;
+use super::{Result, StylosError};
 
 /// Raw feature channels per pixel / voxel: opacity logit, 3 scale pre-activations, quaternion
 /// (xyzw), 3 SH DC coefficients.
@@ -146,4 +149,80 @@ pub fn adapt(means: &[[f32; 3]], feats: &[f32], p: &AdapterParams) -> AdaptedGau
         g.covariances.push(cov);
     }
     g
+}
+
+/// [`pixels`] on the GPU (`shaders/model/stylos_pixels.wgsl`), view by view into buffers that hold
+/// all views, so that fusion reads them in place: depth `[T]`, points `[T, 3]`, the fusion logit
+/// `[T]`, and the raw features as two fusion groups, geometry `[T, 8]` and colour `[T, 3]`.
+pub struct PixelBuffers {
+    pub depth: Tensor,
+    pub points: Tensor,
+    pub conf: Tensor,
+    pub geo_feats: Tensor,
+    pub colour_feats: Tensor,
+    plane: usize,
+    size: (usize, usize),
+}
+
+impl PixelBuffers {
+    pub fn new(ctx: &GpuContext, views: usize, (h, w): (usize, usize)) -> Result<Self> {
+        let t = views * h * w;
+        let z = |shape: &[usize]| Tensor::zeros(ctx, shape, DType::F32);
+        Ok(Self {
+            depth: z(&[t])?,
+            points: z(&[t, 3])?,
+            conf: z(&[t])?,
+            geo_feats: z(&[t, 8])?,
+            colour_feats: z(&[t, 3])?,
+            plane: h * w,
+            size: (h, w),
+        })
+    }
+
+    /// Records view `v` from its raw maps (`[1, 2, H, W]`, `[1, 9, H, W]`, `[1, 4, H, W]`).
+    pub fn record_view(
+        &self,
+        b: &mut Batch,
+        v: usize,
+        raw: [&Tensor; 3],
+        cam: &PredictedCamera,
+    ) -> Result<()> {
+        let (h, w) = self.size;
+        for (t, c, what) in [
+            (raw[0], 2, "depth"),
+            (raw[1], 9, "geometry"),
+            (raw[2], 4, "colour"),
+        ] {
+            if t.shape() != [1, c, h, w] {
+                return Err(StylosError::Config(format!(
+                    "the {what} head's map is {:?}, expected [1, {c}, {h}, {w}]",
+                    t.shape()
+                )));
+            }
+        }
+        let mut words: Vec<u32> = vec![w as u32, h as u32, (v * self.plane) as u32, 0];
+        words.extend([cam.k[0][0], cam.k[1][1], cam.k[0][2], cam.k[1][2]].map(f32::to_bits));
+        for row in &cam.w2c {
+            words.extend([row[0], row[1], row[2], 0.0].map(f32::to_bits));
+        }
+        words.extend([cam.w2c[0][3], cam.w2c[1][3], cam.w2c[2][3], 0.0].map(f32::to_bits));
+        let bytes: Vec<u8> = words.iter().flat_map(|x| x.to_le_bytes()).collect();
+        let k = b.ctx().kernel("model/stylos_pixels.wgsl", "pixels", &[])?;
+        b.dispatch(
+            &k,
+            &bytes,
+            &[
+                raw[0],
+                raw[1],
+                raw[2],
+                &self.depth,
+                &self.points,
+                &self.conf,
+                &self.geo_feats,
+                &self.colour_feats,
+            ],
+            Grid::cover(self.plane as u64, 256),
+        )?;
+        Ok(())
+    }
 }
