@@ -250,6 +250,8 @@ impl StylosNetwork {
                 .map_err(model_err)?;
             b.submit()?;
         }
+        // The heads' GPU work ends before the clock stops, so that fusion is timed on its own.
+        ctx.wait_idle()?;
         lap("heads", &mut stage_ms);
         let n = s * h * w;
         let fused = fuse(
