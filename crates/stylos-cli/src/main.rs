@@ -40,9 +40,10 @@ struct Args {
     /// Content views to stylize.
     #[arg(long, default_value_t = 8)]
     views: usize,
-    /// Size of the content views and renders, WxH (multiples of 4).
-    #[arg(long, default_value = "256x256")]
-    size: String,
+    /// Size of the content views and renders, WxH: multiples of 4, 256x256 by default; with
+    /// --model multiples of 14, 448x448 by default (the original's preprocessing).
+    #[arg(long)]
+    size: Option<String>,
     /// Style image (PNG or JPEG), applied by the arbitrary-style network.
     #[arg(long, conflicts_with = "builtin_style")]
     style: Option<PathBuf>,
@@ -122,8 +123,28 @@ fn finish(bar: ProgressBar, t: Instant, timings: &mut Vec<(String, f64)>, name: 
     timings.push((name.to_string(), ms));
 }
 
+/// `--size` for the Stylos network: sides multiples of its 14-pixel patches.
+fn parse_network_size(s: &str) -> Result<(u32, u32)> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .context("--size must be WxH, for example 448x448")?;
+    let (w, h): (u32, u32) = (
+        w.trim().parse().context("--size: width is not a number")?,
+        h.trim().parse().context("--size: height is not a number")?,
+    );
+    if w < 28 || h < 28 || !w.is_multiple_of(14) || !h.is_multiple_of(14) || w > 4088 || h > 4088 {
+        bail!("--size {w}x{h}: with --model, sides must be multiples of 14 between 28 and 4088");
+    }
+    Ok((w, h))
+}
+
 fn run(args: Args) -> Result<()> {
-    let (w, h) = parse_size(&args.size)?;
+    let (w, h) = match (&args.size, &args.model) {
+        (Some(s), None) => parse_size(s)?,
+        (None, None) => (256, 256),
+        (Some(s), Some(_)) => parse_network_size(s)?,
+        (None, Some(_)) => (448, 448),
+    };
     if args.views == 0 || args.views > 64 {
         bail!("--views {}: between 1 and 64", args.views);
     }
@@ -296,7 +317,7 @@ fn produce(args: &Args, size: (u32, u32), dir: &Path) -> Result<()> {
     let ctx = GpuContext::new(&GpuOptions::default())?;
     finish(bar, t, &mut timings, "GPU");
     if let Some(model) = &args.model {
-        let mut run = network_run::produce(args, &ctx, model, dir, &mut timings)?;
+        let mut run = network_run::produce(args, &ctx, model, size, dir, &mut timings)?;
         run["args"] = serde_json::json!(format!("{args:?}"));
         run["adapter"] = serde_json::json!(ctx.describe());
         run["timings_ms"] = timings

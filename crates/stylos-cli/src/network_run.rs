@@ -23,6 +23,7 @@ pub fn produce(
     args: &Args,
     ctx: &GpuContext,
     model: &Path,
+    (width, height): (u32, u32),
     dir: &Path,
     timings: &mut Vec<(String, f64)>,
 ) -> Result<serde_json::Value> {
@@ -41,7 +42,13 @@ pub fn produce(
         .with_context(|| format!("loading the Stylos checkpoint {}", model.display()))?;
     finish(bar, t, timings, "network weights");
     let (bar, t) = stage("photos");
-    let mut views = photos::read_folder(content, Fit::Square)?;
+    // 448² exactly as the original sizes photos; other sizes cover and crop the same way.
+    let how = if (width, height) == (photos::SIDE, photos::SIDE) {
+        Fit::Square
+    } else {
+        Fit::Crop { width, height }
+    };
+    let mut views = photos::read_folder(content, how)?;
     views.truncate(args.views);
     let (style_rgb, style_image) = match &args.style {
         Some(p) => {
@@ -56,14 +63,14 @@ pub fn produce(
             )
         }
     };
-    let style = photos::fit(&style_rgb, Fit::Square)?;
+    let style = photos::fit(&style_rgb, how)?;
     let blend = args
         .blend
         .as_ref()
         .map(|p| -> Result<Rgb8> {
             let img = photos::load(Path::new(p))
                 .with_context(|| "--blend with --model takes an image path")?;
-            Ok(photos::fit(&img, Fit::Square)?)
+            Ok(photos::fit(&img, how)?)
         })
         .transpose()?;
     finish(bar, t, timings, "photos");

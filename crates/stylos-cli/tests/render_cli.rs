@@ -121,7 +121,7 @@ fn the_stylos_network_runs_on_photos() {
         .arg(&case)
         .arg("--content")
         .arg(&photos)
-        .args(["--frames", "2", "--out"])
+        .args(["--frames", "2", "--size", "224x168", "--out"])
         .arg(&out)
         .output()
         .unwrap();
@@ -136,6 +136,38 @@ fn the_stylos_network_runs_on_photos() {
     assert_eq!(run["gaussians"].as_u64().unwrap() as usize, scene.len());
     assert!(scene.len() > 100, "{} Gaussians", scene.len());
     assert!(out.join("content/cameras.json").exists());
+    assert_eq!(run["size"], serde_json::json!([224, 168]));
+    // Bad arguments with --model: each a one-line error and a non-zero exit.
+    let file = photos.join("0.png");
+    let bad_runs: Vec<(Vec<std::ffi::OsString>, &str)> = vec![
+        (vec!["--size".into(), "100x100".into()], "multiples of 14"),
+        (
+            vec!["--content".into(), file.clone().into()],
+            "folder of photos",
+        ),
+        (
+            vec!["--builtin-style".into(), "3".into()],
+            "cannot be used with",
+        ),
+    ];
+    for (extra, want) in bad_runs {
+        let mut c = render();
+        c.arg("--model").arg(&case);
+        if !extra.iter().any(|a| a == "--content") {
+            c.arg("--content").arg(&photos);
+        }
+        let o = c
+            .args(&extra)
+            .arg("--out")
+            .arg(temp("network-args"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            !o.status.success() && err.contains(want),
+            "{extra:?}: {err}"
+        );
+    }
     // A folder that is not a checkpoint is a one-line error.
     let bad = render()
         .arg("--model")

@@ -69,6 +69,8 @@ pub enum Fit {
     Square,
     /// Width 448 and the height that keeps the aspect ratio, rounded to a multiple of 14 (bicubic).
     Aspect,
+    /// Scaled (bicubic) to cover `width × height`, then the centred crop of that size.
+    Crop { width: u32, height: u32 },
 }
 
 /// A photo sized for the network.
@@ -84,6 +86,19 @@ pub fn fit(img: &Rgb8, fit: Fit) -> Result<Rgb8> {
             let resized = image::imageops::resize(&src, w, h, FilterType::CatmullRom);
             let (left, top) = ((w - SIDE) / 2, (h - SIDE) / 2);
             image::imageops::crop_imm(&resized, left, top, SIDE, SIDE).to_image()
+        }
+        Fit::Crop { width, height } => {
+            if width == 0 || height == 0 {
+                return Err(SceneError::Input(format!(
+                    "photos cannot be fitted to {width}×{height}"
+                )));
+            }
+            let scale = (width as f64 / img.width as f64).max(height as f64 / img.height as f64);
+            let side = |v: u32, min: u32| ((v as f64 * scale).round() as u32).max(min);
+            let (w, h) = (side(img.width, width), side(img.height, height));
+            let resized = image::imageops::resize(&src, w, h, FilterType::CatmullRom);
+            let (left, top) = ((w - width) / 2, (h - height) / 2);
+            image::imageops::crop_imm(&resized, left, top, width, height).to_image()
         }
         Fit::Aspect => {
             let h = ((img.height as f64 * SIDE as f64 / img.width as f64 / PATCH as f64).round()
@@ -127,6 +142,27 @@ mod tests {
         assert_eq!((s.width, s.height), (448, 448));
         let a = fit(&gradient(200, 100), Fit::Aspect).unwrap();
         assert_eq!((a.width, a.height), (448, 224));
+        for (w, h) in [(224, 224), (112, 84), (14, 28)] {
+            let c = fit(
+                &gradient(200, 100),
+                Fit::Crop {
+                    width: w,
+                    height: h,
+                },
+            )
+            .unwrap();
+            assert_eq!((c.width, c.height), (w, h));
+        }
+        assert!(
+            fit(
+                &gradient(20, 10),
+                Fit::Crop {
+                    width: 0,
+                    height: 4
+                }
+            )
+            .is_err()
+        );
         let a = fit(&gradient(100, 301), Fit::Aspect).unwrap();
         assert_eq!((a.width, a.height % 14), (448, 0));
         // The centre crop of a wide image keeps its middle: the red channel (x) is centred.
