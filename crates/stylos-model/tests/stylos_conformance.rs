@@ -374,3 +374,85 @@ fn style_blends_mix_the_style_tokens() {
             .is_err()
     );
 }
+
+/// The reference case's weights with the two transformers in BF16, as the released checkpoint
+/// stores them (everything else F32).
+fn as_released_dtypes(file: &WeightFile) -> WeightFile {
+    let mut header = serde_json::Map::new();
+    let mut data = Vec::new();
+    for name in file.names() {
+        let (shape, v) = file.f32(&name, None).unwrap();
+        let start = data.len();
+        let half = name.starts_with("encoder.aggregator.")
+            || name.starts_with("encoder.style_aggregator.");
+        if half {
+            for x in v {
+                let b = x.to_bits();
+                let h = ((b + 0x7fff + ((b >> 16) & 1)) >> 16) as u16;
+                data.extend(h.to_le_bytes());
+            }
+        } else {
+            for x in v {
+                data.extend(x.to_le_bytes());
+            }
+        }
+        let dtype = if half { "BF16" } else { "F32" };
+        header.insert(
+            name,
+            serde_json::json!({"dtype": dtype, "shape": shape, "data_offsets": [start, data.len()]}),
+        );
+    }
+    let text = serde_json::Value::Object(header).to_string();
+    let mut bytes = (text.len() as u64).to_le_bytes().to_vec();
+    bytes.extend(text.as_bytes());
+    bytes.extend(data);
+    WeightFile::from_bytes("bf16 copy", bytes).unwrap()
+}
+
+#[test]
+fn bf16_transformer_weights_stay_within_the_reference_envelope() {
+    // The README measured 0.5–1.2 % relative error with bf16 weights (taps about 1 %); the packed
+    // BF16 path (fused qkv rows, LayerScale applied after the product) must land there too.
+    let Some(case) = cases().into_iter().next() else {
+        return;
+    };
+    let ctx = GpuContext::new(&GpuOptions::default()).unwrap();
+    let info = CheckpointInfo::open(&case).unwrap();
+    let weights = as_released_dtypes(&WeightFile::open(&info.table.path).unwrap());
+    let stages = TokenStages::load(&ctx, &info.config, &weights).unwrap();
+    let inputs = WeightFile::open(case.join("inputs.safetensors")).unwrap();
+    let golden = WeightFile::open(case.join("outputs.safetensors")).unwrap();
+    let (cs, content) = inputs.f32("content_images", None).unwrap();
+    let (_, style) = inputs.f32("style_image", None).unwrap();
+    let mut b = Batch::new(&ctx);
+    let t = stages
+        .forward(&mut b, &content, cs[0], (cs[2], cs[3]), &style)
+        .unwrap();
+    b.submit().unwrap();
+    let mut worst = 0.0f32;
+    let mut tensors: Vec<(String, &Tensor)> = Vec::new();
+    for (l, tap) in t.taps.iter().enumerate() {
+        tensors.push((format!("agg.tap{l}"), tap));
+    }
+    for (l, tap) in t.style_taps.iter().enumerate() {
+        tensors.push((format!("style.tap{l}"), tap));
+    }
+    for (name, tensor) in tensors {
+        let got = tensor.to_f32_vec(&ctx).unwrap();
+        let want = golden.f32(&name, None).unwrap().1;
+        let scale = want.iter().fold(0.0f32, |m, v| m.max(v.abs()));
+        let err = got
+            .iter()
+            .zip(&want)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0f32, f32::max)
+            / scale;
+        println!("bf16 {name}: {:.2} % of max |golden|", 100.0 * err);
+        worst = worst.max(err);
+    }
+    assert!(
+        worst > 1e-4,
+        "bf16 weights changed nothing ({worst:e}): not the packed path?"
+    );
+    assert!(worst < 0.03, "bf16 weights: {:.2} % off", 100.0 * worst);
+}
