@@ -1367,12 +1367,7 @@ mod tests {
                     tx.iter_mut().zip(&rv).for_each(|(a, b)| *a += b);
                 }
                 let (hu, wu) = (h * up, w * up);
-                let upsampled: Vec<f32> = (0..n * c * hu * wu)
-                    .map(|i| {
-                        let (pl, y, x) = (i / (hu * wu), i / wu % hu, i % wu);
-                        tx[(pl * h + y / up) * w + x / up]
-                    })
-                    .collect();
+                let upsampled = crate::resize::cpu::upsample_nearest(&tx, (h, w), up);
                 let want = cpu::conv2d(&upsampled, [n, c, hu, wu], &wv, [cout, c, k, k], None, &o);
                 pending.push((y, want, format!("{xs:?} k{k} up {up} {o:?} {path:?}")));
             }
