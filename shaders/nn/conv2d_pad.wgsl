@@ -9,21 +9,6 @@ struct Params {
 @group(0) @binding(1) var<storage, read> x: array<f32>;
 @group(0) @binding(2) var<storage, read_write> out: array<f32>;
 
-// Source index along one axis, or -1 for a zero. Reflection as PyTorch's ReflectionPad2d (edge not
-// repeated); the op checks that every pad is smaller than the axis.
-fn source(i: i32, n: i32, reflect: bool) -> i32 {
-    if (i >= 0 && i < n) {
-        return i;
-    }
-    if (!reflect) {
-        return -1;
-    }
-    if (i < 0) {
-        return -i;
-    }
-    return 2 * n - 2 - i;
-}
-
 // Each invocation writes 8 consecutive elements of a padded row, so the row's source is found once.
 @compute @workgroup_size(256)
 fn pad(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u, @builtin(local_invocation_index) li: u32) {
@@ -54,3 +39,5 @@ fn pad(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u, @b
         }
     }
 }
+
+//!include nn/common/pad_source.wgsl

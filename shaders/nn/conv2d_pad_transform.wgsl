@@ -16,20 +16,6 @@ override ACT: u32 = 0u;
 @group(0) @binding(6) var<storage, read_write> out: array<f32>;
 @group(0) @binding(7) var<storage, read> residual: array<f32>;
 
-// Source index along one axis, or -1 for a zero (as conv2d_pad.wgsl).
-fn source(i: i32, n: i32, reflect: bool) -> i32 {
-    if (i >= 0 && i < n) {
-        return i;
-    }
-    if (!reflect) {
-        return -1;
-    }
-    if (i < 0) {
-        return -i;
-    }
-    return 2 * n - 2 - i;
-}
-
 // Each invocation writes 8 consecutive elements of a padded row; the row's source and its plane's
 // factors are found once.
 @compute @workgroup_size(256)
@@ -71,3 +57,4 @@ fn pad_transform(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg:
 
 //!include nn/channel_affine/factors.part.wgsl
 //!include nn/common/activation.wgsl
+//!include nn/common/pad_source.wgsl
