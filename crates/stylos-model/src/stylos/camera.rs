@@ -139,24 +139,7 @@ impl PredictedCamera {
     /// + 1e-3)`, `fy` likewise with the height, principal point at the image centre.
     pub fn from_pose(enc: &[f32], width: usize, height: usize) -> Self {
         let [tx, ty, tz, x, y, z, w, fov_h, fov_w] = [0, 1, 2, 3, 4, 5, 6, 7, 8].map(|i| enc[i]);
-        let two_s = 2.0 / (x * x + y * y + z * z + w * w);
-        let r = [
-            [
-                1.0 - two_s * (y * y + z * z),
-                two_s * (x * y - z * w),
-                two_s * (x * z + y * w),
-            ],
-            [
-                two_s * (x * y + z * w),
-                1.0 - two_s * (x * x + z * z),
-                two_s * (y * z - x * w),
-            ],
-            [
-                two_s * (x * z - y * w),
-                two_s * (y * z + x * w),
-                1.0 - two_s * (x * x + y * y),
-            ],
-        ];
+        let r = quat_xyzw_to_matrix([x, y, z, w], 0.0);
         let t = [tx, ty, tz];
         let w2c = [0, 1, 2].map(|i| [r[i][0], r[i][1], r[i][2], t[i]]);
         let (wf, hf) = (width as f32, height as f32);
@@ -176,6 +159,29 @@ impl PredictedCamera {
         ];
         invert4(m).map(|row| row.map(|v| v as f32))
     }
+}
+
+/// The rotation of a quaternion (x, y, z, w), not necessarily unit, with `2 / (‖q‖² + eps)`: the
+/// camera path takes eps 0, the Gaussians' covariances 1e-8 (reference quirk 10).
+pub(crate) fn quat_xyzw_to_matrix([x, y, z, w]: [f32; 4], eps: f32) -> [[f32; 3]; 3] {
+    let two_s = 2.0 / (x * x + y * y + z * z + w * w + eps);
+    [
+        [
+            1.0 - two_s * (y * y + z * z),
+            two_s * (x * y - z * w),
+            two_s * (x * z + y * w),
+        ],
+        [
+            two_s * (x * y + z * w),
+            1.0 - two_s * (x * x + z * z),
+            two_s * (y * z - x * w),
+        ],
+        [
+            two_s * (x * z - y * w),
+            two_s * (y * z + x * w),
+            1.0 - two_s * (x * x + y * y),
+        ],
+    ]
 }
 
 /// Gauss–Jordan inverse of a 4×4 matrix with partial pivoting (a singular one gives NaNs).

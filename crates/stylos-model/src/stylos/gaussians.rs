@@ -3,7 +3,7 @@
 //! voxel fusion (§5, done by the splatting crate's GPU fusion), the Gaussian adapter (§4.3).
 use stylos_gpu::{Batch, DType, GpuContext, Grid, Tensor};
 
-use super::camera::PredictedCamera;
+use super::camera::{PredictedCamera, quat_xyzw_to_matrix};
 use super::{Result, StylosError};
 
 /// Raw feature channels per pixel / voxel: opacity logit, 3 scale pre-activations, quaternion
@@ -122,25 +122,7 @@ pub fn adapt(means: &[[f32; 3]], feats: &[f32], p: &AdapterParams) -> AdaptedGau
         let q = [4, 5, 6, 7].map(|i| f[i] / (norm + 1e-8));
         g.harmonics.push([f[8], f[9], f[10]]);
         // Σ = R S Sᵀ Rᵀ with R from (x, y, z, w), 2/(‖q‖² + 1e-8).
-        let [x, y, z, w] = q;
-        let two_s = 2.0 / (x * x + y * y + z * z + w * w + 1e-8);
-        let r = [
-            [
-                1.0 - two_s * (y * y + z * z),
-                two_s * (x * y - z * w),
-                two_s * (x * z + y * w),
-            ],
-            [
-                two_s * (x * y + z * w),
-                1.0 - two_s * (x * x + z * z),
-                two_s * (y * z - x * w),
-            ],
-            [
-                two_s * (x * z - y * w),
-                two_s * (y * z + x * w),
-                1.0 - two_s * (x * x + y * y),
-            ],
-        ];
+        let r = quat_xyzw_to_matrix(q, 1e-8);
         let cov = [0, 1, 2].map(|i| {
             [0, 1, 2].map(|j| (0..3).map(|k| r[i][k] * s[k] * s[k] * r[j][k]).sum::<f32>())
         });
