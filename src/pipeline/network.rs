@@ -10,7 +10,7 @@ use stylos_model::stylos::blocks::Loader;
 use stylos_model::stylos::camera::{CameraHead, PredictedCamera};
 use stylos_model::stylos::checkpoint::PREFIX;
 use stylos_model::stylos::dpt::DptHead;
-use stylos_model::stylos::encoder::{TokenStages, imagenet_normalize};
+use stylos_model::stylos::encoder::TokenStages;
 use stylos_model::stylos::gaussians::{AdapterParams, FEATURES, PixelBuffers, adapt};
 use stylos_model::stylos::{CheckpointInfo, StylosConfig, StylosError};
 use stylos_nn::weights::WeightFile;
@@ -212,7 +212,7 @@ impl StylosNetwork {
             .collect();
         // The heads view by view: their full-resolution maps are the largest activations.
         let grid = (h / 14, w / 14);
-        let normed = imagenet_normalize(&planar, h * w);
+        let normed = &tokens.content_normalized;
         let px = PixelBuffers::new(ctx, s, (h, w)).map_err(model_err)?;
         for v in 0..s {
             let mut b = Batch::new(ctx);

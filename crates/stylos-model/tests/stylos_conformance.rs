@@ -9,7 +9,7 @@ use stylos_model::stylos::blocks::Loader;
 use stylos_model::stylos::camera::{CameraHead, PredictedCamera};
 use stylos_model::stylos::checkpoint::PREFIX;
 use stylos_model::stylos::dpt::DptHead;
-use stylos_model::stylos::encoder::{TokenStages, imagenet_normalize};
+use stylos_model::stylos::encoder::TokenStages;
 use stylos_model::stylos::gaussians::{AdapterParams, FEATURES, adapt, pixels};
 use stylos_nn::testing::reference_path;
 use stylos_nn::weights::WeightFile;
@@ -150,8 +150,7 @@ fn token_stages_match_the_original() {
         // The three DPT heads, every intermediate.
         let (h, w) = (cs[2], cs[3]);
         let grid = (h / 14, w / 14);
-        let normed = imagenet_normalize(&content, h * w);
-        let image = Tensor::from_f32(&ctx, &cs, &normed).unwrap();
+        let image = Tensor::from_f32(&ctx, &cs, &t.content_normalized).unwrap();
         let c = &info.config;
         let mut raws = Vec::new();
         for (golden_name, key, cfg, taps) in [

@@ -56,6 +56,9 @@ impl Grid {
 
 /// What the token stages give (batch axis dropped, as the reference stores them).
 pub struct Tokens {
+    /// The ImageNet-normalised content views `[S, 3, H, W]` (also the geometry head's image
+    /// shortcut input).
+    pub content_normalized: Vec<f32>,
     /// The position table added to the patches, `[1 + p, C]` (cls entry first).
     pub pos_embed: Vec<f32>,
     /// DINOv2 tokens entering block 0 for the content views, `[S, 1 + 4 + p, C]`.
@@ -217,12 +220,19 @@ impl TokenStages {
             cols: w / ps,
         };
         let pos_embed = resize_pos_embed(&self.dino.pos_table, self.dino.dim, grid.rows, grid.cols);
+        let plane = h * w;
+        let content_normalized = imagenet_normalize(content, plane);
         let (dino_tokens_in, content_patches) =
-            self.dino.forward(b, content, &grid, &pos_embed, (h, w))?;
+            self.dino
+                .forward(b, &content_normalized, &grid, &pos_embed, (h, w))?;
         let style_grid = Grid { views: 1, ..grid };
-        let (_, style_patches) = self
-            .dino
-            .forward(b, style, &style_grid, &pos_embed, (h, w))?;
+        let (_, style_patches) = self.dino.forward(
+            b,
+            &imagenet_normalize(style, plane),
+            &style_grid,
+            &pos_embed,
+            (h, w),
+        )?;
         let (tokens_in, pos) = self.aggregator_input(b, &content_patches, &grid)?;
         let taps = self.aggregate(b, &tokens_in, &pos, &grid)?;
         let (mut kv, kv_pos) = self.style_tokens(b, &style_patches, &grid)?;
@@ -234,7 +244,10 @@ impl TokenStages {
             };
             kv = weighted(b, &kv, styles[0].1)?;
             for &(img, wt) in &styles[1..] {
-                let (_, patches) = self.dino.forward(b, img, &style_grid, &pos_embed, (h, w))?;
+                let normalized = imagenet_normalize(img, plane);
+                let (_, patches) =
+                    self.dino
+                        .forward(b, &normalized, &style_grid, &pos_embed, (h, w))?;
                 let (other, _) = self.style_tokens(b, &patches, &grid)?;
                 let other = weighted(b, &other, wt)?;
                 kv = stylos_nn::elementwise::add(b, &kv, &other)?;
@@ -244,6 +257,7 @@ impl TokenStages {
         let c = self.dino.dim;
         let k = kv.shape()[1];
         Ok(Tokens {
+            content_normalized,
             pos_embed,
             dino_tokens_in,
             content_patches,
@@ -392,7 +406,8 @@ fn positions(g: &Grid, special: usize) -> Vec<i32> {
 }
 
 impl Dinov2 {
-    /// Tokens entering block 0 `[S, 1 + R + p, C]` and the normalised patch tokens `[S, p, C]`.
+    /// Tokens entering block 0 `[S, 1 + R + p, C]` and the normalised patch tokens `[S, p, C]`, from
+    /// ImageNet-normalised images.
     fn forward(
         &self,
         b: &mut Batch,
@@ -402,7 +417,7 @@ impl Dinov2 {
         (h, w): (usize, usize),
     ) -> Result<(Tensor, Tensor)> {
         let (ps, c, p) = (self.patch_size, self.dim, g.patches());
-        // ImageNet normalisation and the patches unfolded as (channel, row, column) rows.
+        // The patches unfolded as (channel, row, column) rows.
         let k = 3 * ps * ps;
         let mut unfolded = vec![0.0f32; g.views * p * k];
         for v in 0..g.views {
@@ -412,7 +427,7 @@ impl Dinov2 {
                     for x in 0..w {
                         let patch = (y / ps) * g.cols + x / ps;
                         let at = (v * p + patch) * k + (ch * ps + y % ps) * ps + x % ps;
-                        unfolded[at] = (plane[y * w + x] - IMAGENET_MEAN[ch]) / IMAGENET_STD[ch];
+                        unfolded[at] = plane[y * w + x];
                     }
                 }
             }
