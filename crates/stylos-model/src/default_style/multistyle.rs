@@ -140,8 +140,7 @@ impl MultiStyle26 {
         mode: &NormMode,
         max_views: usize,
     ) -> Result<Vec<f32>> {
-        let (hp, wp) = (hw.0.next_multiple_of(4), hw.1.next_multiple_of(4));
-        let per_chunk = Self::views_per_chunk(ctx, hp, wp)?.min(max_views.max(1));
+        let per_chunk = |hp, wp| Ok(Self::views_per_chunk(ctx, hp, wp)?.min(max_views.max(1)));
         run_padded(ctx, views, n, hw, per_chunk, |b, chunks, ranges| {
             let params = chunk_params(mixes, ranges, |m| self.params(ctx, b, m))?;
             self.record_chunks(b, chunks, &params, mode)

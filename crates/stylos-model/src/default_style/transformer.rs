@@ -194,8 +194,7 @@ impl StyleTransformer {
         mode: &NormMode,
         max_views: usize,
     ) -> Result<Vec<f32>> {
-        let (hp, wp) = (hw.0.next_multiple_of(4), hw.1.next_multiple_of(4));
-        let per_chunk = Self::views_per_chunk(ctx, hp, wp)?.min(max_views.max(1));
+        let per_chunk = |hp, wp| Ok(Self::views_per_chunk(ctx, hp, wp)?.min(max_views.max(1)));
         run_padded(ctx, views, n, hw, per_chunk, |b, chunks, ranges| {
             let params = chunk_params(styles, ranges, |s| self.params(ctx, b, s))?;
             self.record_chunks(b, chunks, &params, mode, None)
@@ -363,15 +362,15 @@ pub(crate) fn views_per_chunk(
 
 /// Pads `n` planar RGB views `[N, 3, h, w]` of any size (sides at least 8) on the bottom and right to
 /// a multiple of 4 (what the networks' size rule needs, done as the original package does it),
-/// uploads them in chunks of at most `per_chunk` views, runs `run` on the chunks (with the view
-/// range of each) in one batch and crops the result back.
+/// uploads them in chunks of at most `per_chunk(padded h, padded w)` views, runs `run` on the
+/// chunks (with the view range of each) in one batch and crops the result back.
 #[cfg(not(target_arch = "wasm32"))]
 pub(crate) fn run_padded(
     ctx: &GpuContext,
     views: &[f32],
     n: usize,
     (h, w): (usize, usize),
-    per_chunk: usize,
+    per_chunk: impl FnOnce(usize, usize) -> Result<usize>,
     run: impl FnOnce(&mut Batch, &[Tensor], &[Range<usize>]) -> Result<Vec<Tensor>>,
 ) -> Result<Vec<f32>> {
     if views.len() != n * 3 * h * w || n == 0 {
@@ -381,6 +380,7 @@ pub(crate) fn run_padded(
         )));
     }
     let (padded, hp, wp) = super::pad_to_multiple(views, 3 * n, h, w, 4)?;
+    let per_chunk = per_chunk(hp, wp)?;
     let per_view = 3 * hp * wp;
     let ranges: Vec<Range<usize>> = (0..n)
         .step_by(per_chunk.max(1))
