@@ -66,7 +66,6 @@ impl Moments {
 
 /// Feature maps of a set of views at one layer: `[N, C, h, w]`.
 struct LayerMaps {
-    views: usize,
     channels: usize,
     h: usize,
     w: usize,
@@ -285,7 +284,6 @@ fn features(
     let mut maps: Vec<LayerMaps> = FEATURE_LAYERS
         .iter()
         .map(|l| LayerMaps {
-            views: 0,
             channels: l.channels,
             h: h / l.stride,
             w: w / l.stride,
@@ -300,11 +298,9 @@ fn features(
         b.submit()?;
         let refs: Vec<&Tensor> = taps.iter().collect();
         for (m, data) in maps.iter_mut().zip(ctx.read_all(&refs)?) {
-            m.views += chunk.len();
             m.data.extend(data);
         }
     }
-    debug_assert!(maps.iter().all(|m| m.views == images.len()));
     Ok(maps)
 }
 
