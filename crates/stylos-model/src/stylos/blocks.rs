@@ -8,7 +8,7 @@ use stylos_nn::elementwise::{BinaryOp, add, binary};
 use stylos_nn::layernorm::layer_norm;
 use stylos_nn::linear::{LinearOptions, linear};
 use stylos_nn::weights::WeightFile;
-use stylos_nn::{Activation, DType};
+use stylos_nn::Activation;
 
 use super::{Result, StylosError};
 
@@ -401,9 +401,4 @@ pub fn repeat_batch(b: &mut Batch, x: &Tensor, n: usize) -> Result<Tensor> {
     let mut shape = s;
     shape[0] *= n;
     Ok(joined.reshape(&shape)?)
-}
-
-/// Checks that a tensor is f32 (the encoder keeps activations in f32).
-pub fn expect_f32(t: &Tensor, what: &str) -> Result<()> {
-    Ok(t.expect_dtype(DType::F32, what)?)
 }

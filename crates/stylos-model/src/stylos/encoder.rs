@@ -6,7 +6,7 @@ use stylos_gpu::{Batch, GpuContext, Tensor};
 use stylos_nn::channels::{concat_channels, slice_channels};
 use stylos_nn::elementwise::{BinaryOp, binary};
 use stylos_nn::weights::WeightFile;
-use stylos_nn::{Activation, DType};
+use stylos_nn::Activation;
 
 use super::blocks::{Block, BlockSpec, CrossBlock, Linear, Loader, Norm, repeat_batch};
 use super::checkpoint::PREFIX;
@@ -451,7 +451,6 @@ impl Dinov2 {
         }
         let x = self.norm.forward(b, &x)?;
         let out = slice_channels(b, &x, 1 + r, 1 + r + p)?;
-        debug_assert_eq!(out.dtype(), DType::F32);
         Ok((tokens_in, out))
     }
 }
