@@ -10,10 +10,10 @@
 //! - [`scene`]: content sources (glTF and splat scenes, RGB-D folders, photo folders) as content
 //!   views;
 //!
-//! and adds [`pipeline`]: the default stylizer, content views + a style → a stylized Gaussian scene.
+//! and adds [`pipeline`]: the default stylizer, content views + a style → a stylized Gaussian scene,
+//! and [`export`]: orbit cameras, GIF and PNG encoding shared by the CLI and the viewer.
 
-// Native only for now: it reads results back with blocking calls.
-#[cfg(not(target_arch = "wasm32"))]
+pub mod export;
 pub mod pipeline;
 
 pub use stylos_gpu as gpu;

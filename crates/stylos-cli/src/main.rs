@@ -3,7 +3,6 @@
 //! With no arguments it stylizes the embedded default scene with a built-in style and writes to
 //! `stylos-out/`. See the README for every flag and output.
 mod network_run;
-mod orbit;
 mod outputs;
 
 use std::path::{Path, PathBuf};
@@ -12,6 +11,7 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
+use stylos::export::orbit_cameras;
 use stylos::gpu::{GpuContext, GpuOptions};
 use stylos::model::default_style::{
     MultiStyle26, RgbImage, StyleMix, StylePredictor, StyleTransformer,
@@ -382,7 +382,7 @@ fn produce(args: &Args, size: (u32, u32), dir: &Path) -> Result<()> {
     let gpu = GpuGaussians::upload(&ctx, &result.scene)?;
     let content_cams: Vec<Camera> = views.iter().filter_map(|v| v.camera).collect();
     let at_content = render_splats(&ctx, &gpu, &content_cams, &SplatViewOptions::default())?;
-    let orbit_cams = orbit::cameras(&result.scene, &content_cams, args.frames, size, up)?;
+    let orbit_cams = orbit_cameras(&result.scene, &content_cams, args.frames, size, up)?;
     let frames = render_splats(&ctx, &gpu, &orbit_cams, &SplatViewOptions::default())?;
     finish(bar, t, &mut timings, "renders");
 

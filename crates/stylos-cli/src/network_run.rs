@@ -12,7 +12,7 @@ use stylos::scene::{Rgb8, rgbd};
 use stylos::splat::camera::Camera;
 use stylos::splat::scene::GpuGaussians;
 
-use super::{Args, finish, orbit, outputs, stage};
+use super::{Args, finish, outputs, stage};
 
 /// The default style of the network: the shipped swirls painting.
 const DEFAULT_STYLE: &[u8] = include_bytes!("../../../assets/styles/swirls.png");
@@ -108,7 +108,7 @@ pub fn produce(
     let gpu = GpuGaussians::upload(ctx, &out.scene)?;
     let cams: Vec<Camera> = out.views.iter().filter_map(|v| v.camera).collect();
     let at_content = render_splats(ctx, &gpu, &cams, &SplatViewOptions::default())?;
-    let orbit_cams = orbit::cameras(&out.scene, &cams, args.frames, (w, h), UP)?;
+    let orbit_cams = stylos::export::orbit_cameras(&out.scene, &cams, args.frames, (w, h), UP)?;
     let frames = render_splats(ctx, &gpu, &orbit_cams, &SplatViewOptions::default())?;
     finish(bar, t, timings, "renders");
 

@@ -19,18 +19,8 @@ pub fn write_frames(dir: &Path, frames: &[ContentView]) -> Result<()> {
 }
 
 pub fn write_gif(path: &Path, frames: &[ContentView]) -> Result<()> {
-    let file =
-        std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
-    let mut enc = image::codecs::gif::GifEncoder::new_with_speed(std::io::BufWriter::new(file), 10);
-    enc.set_repeat(image::codecs::gif::Repeat::Infinite)?;
-    for f in frames {
-        let rgba = image::RgbaImage::from_fn(f.width(), f.height(), |x, y| {
-            let i = 3 * (y * f.width() + x) as usize;
-            image::Rgba([f.rgb.data[i], f.rgb.data[i + 1], f.rgb.data[i + 2], 255])
-        });
-        let frame = image::Frame::from_parts(rgba, 0, 0, image::Delay::from_numer_denom_ms(80, 1));
-        enc.encode_frame(frame)?;
-    }
+    let rgb: Vec<Rgb8> = frames.iter().map(|f| f.rgb.clone()).collect();
+    stylos::export::write_atomic(path, &stylos::export::encode_gif(&rgb)?)?;
     Ok(())
 }
 

@@ -193,6 +193,39 @@ impl<'a> Batch<'a> {
             .copy_buffer_to_buffer(src.buffer(), 0, dst.buffer(), 0, size);
     }
 
+    /// Copies rows of `src`, `bytes_per_row` apart (a multiple of 256), into the whole of
+    /// `texture`'s first level: a GPU-side copy, for showing a result without a readback.
+    pub fn copy_to_texture(
+        &mut self,
+        src: &Tensor,
+        bytes_per_row: u32,
+        texture: &wgpu::Texture,
+    ) -> Result<()> {
+        let size = texture.size();
+        let needed = bytes_per_row as u64 * size.height as u64;
+        if !bytes_per_row.is_multiple_of(256) || src.buffer().size() < needed {
+            return Err(crate::GpuError::Shape(format!(
+                "a {}×{} texture copy needs rows of a multiple of 256 bytes and {needed} bytes, got rows of {bytes_per_row} and {}",
+                size.width,
+                size.height,
+                src.buffer().size()
+            )));
+        }
+        self.encoder.copy_buffer_to_texture(
+            wgpu::TexelCopyBufferInfo {
+                buffer: src.buffer(),
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(bytes_per_row),
+                    rows_per_image: Some(size.height),
+                },
+            },
+            texture.as_image_copy(),
+            size,
+        );
+        Ok(())
+    }
+
     /// Number of dispatches recorded so far.
     pub fn len(&self) -> usize {
         self.dispatches

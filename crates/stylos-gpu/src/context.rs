@@ -106,18 +106,9 @@ impl GpuContext {
                     continue;
                 }
             };
-            let features = wanted_features(&adapter);
-            let limits = adapter.limits();
             let info = adapter.get_info();
             let (device, queue) = adapter
-                .request_device(&wgpu::DeviceDescriptor {
-                    label: Some("stylos"),
-                    required_features: features,
-                    required_limits: limits.clone(),
-                    experimental_features: wgpu::ExperimentalFeatures::disabled(),
-                    memory_hints: wgpu::MemoryHints::Performance,
-                    trace: wgpu::Trace::Off,
-                })
+                .request_device(&Self::device_descriptor(&adapter))
                 .await
                 .map_err(|source| GpuError::RequestDevice {
                     adapter: info.name.clone(),
@@ -132,6 +123,19 @@ impl GpuContext {
         Err(GpuError::NoAdapter {
             tried: backend_names(&order),
         })
+    }
+
+    /// The device to ask `adapter` for: its own limits (default limits give GL no compute) and the
+    /// optional features the kernels use. Devices created elsewhere (a viewer's) should ask for it.
+    pub fn device_descriptor(adapter: &wgpu::Adapter) -> wgpu::DeviceDescriptor<'static> {
+        wgpu::DeviceDescriptor {
+            label: Some("stylos"),
+            required_features: wanted_features(adapter),
+            required_limits: adapter.limits(),
+            experimental_features: wgpu::ExperimentalFeatures::disabled(),
+            memory_hints: wgpu::MemoryHints::Performance,
+            trace: wgpu::Trace::Off,
+        }
     }
 
     /// Wraps a device created elsewhere (for example eframe's), so compute shares it with display.

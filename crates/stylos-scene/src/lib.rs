@@ -15,7 +15,6 @@ pub mod mesh_views;
 pub mod photos;
 pub mod placement;
 pub mod rgbd;
-#[cfg(not(target_arch = "wasm32"))]
 pub mod sources;
 pub mod splat_views;
 mod view;

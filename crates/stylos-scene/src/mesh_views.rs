@@ -1,8 +1,6 @@
 //! Content views of a glTF scene ([`MeshScene`]) rendered with a WGSL render pipeline on the shared
 //! device: RGB (base colour with a fixed soft light, see `shaders/scene/mesh.wgsl`), linear depth
 //! (camera-space z, 0 where nothing was drawn) and the camera.
-// In the browser the blocking renderers are compiled out (their readback is native only).
-#![cfg_attr(target_arch = "wasm32", allow(unused_imports, dead_code))]
 use stylos_gpu::wgpu::{self, util::DeviceExt};
 use stylos_gpu::{DType, GpuContext, Tensor};
 use stylos_splat::camera::Camera;
@@ -198,6 +196,16 @@ impl MeshRenderer {
         camera: &Camera,
         options: &MeshViewOptions,
     ) -> Result<ContentView> {
+        pollster::block_on(self.render_async(ctx, camera, options))
+    }
+
+    /// [`render`](Self::render), awaiting the readback (works in the browser).
+    pub async fn render_async(
+        &self,
+        ctx: &GpuContext,
+        camera: &Camera,
+        options: &MeshViewOptions,
+    ) -> Result<ContentView> {
         let k = camera.intrinsics;
         let (w, h) = (k.width, k.height);
         let limit = ctx.device.limits().max_texture_dimension_2d;
@@ -350,7 +358,7 @@ impl MeshRenderer {
             );
         }
         ctx.queue.submit([encoder.finish()]);
-        let got = ctx.read_words(&[&out_color, &out_depth])?;
+        let got = ctx.read_words_async(&[&out_color, &out_depth]).await?;
         let row = row_words as usize;
         let rgb: Vec<u8> = (0..h as usize)
             .flat_map(|y| {

@@ -1,8 +1,6 @@
 //! A 3D Gaussian scene as content: views rendered by the tile rasterizer, with RGB composited over a
 //! background, depth as the expected depth divided by the accumulated opacity where the opacity
 //! reaches one half (0 elsewhere: no surface), and the camera.
-// In the browser the blocking renderers are compiled out (their readback is native only).
-#![cfg_attr(target_arch = "wasm32", allow(unused_imports))]
 use stylos_gpu::GpuContext;
 use stylos_splat::camera::Camera;
 use stylos_splat::raster::{RasterCamera, Rasterizer};
@@ -40,29 +38,40 @@ pub fn render(
     cameras: &[Camera],
     options: &SplatViewOptions,
 ) -> Result<Vec<ContentView>> {
+    pollster::block_on(render_async(ctx, scene, cameras, options))
+}
+
+/// [`render`], awaiting each readback (works in the browser).
+pub async fn render_async(
+    ctx: &GpuContext,
+    scene: &GpuGaussians,
+    cameras: &[Camera],
+    options: &SplatViewOptions,
+) -> Result<Vec<ContentView>> {
     let mut raster = Rasterizer::new();
     let splats = scene.splats();
-    cameras
-        .iter()
-        .map(|cam| {
-            let rc = RasterCamera::from_camera(cam, options.near, options.far);
-            let image = raster.render(ctx, &splats, &rc, options.background)?;
-            let rgb = Rgb8::from_unit(
-                image.width,
-                image.height,
-                image.rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]),
-            )?;
-            let depth = image
-                .rgba
-                .chunks_exact(4)
-                .zip(&image.depth)
-                .map(|(p, &d)| if p[3] >= MIN_ALPHA { d / p[3] } else { 0.0 })
-                .collect();
-            Ok(ContentView {
-                rgb,
-                depth: Some(depth),
-                camera: Some(*cam),
-            })
-        })
-        .collect()
+    let mut views = Vec::with_capacity(cameras.len());
+    for cam in cameras {
+        let rc = RasterCamera::from_camera(cam, options.near, options.far);
+        let image = raster
+            .render_async(ctx, &splats, &rc, options.background)
+            .await?;
+        let rgb = Rgb8::from_unit(
+            image.width,
+            image.height,
+            image.rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]),
+        )?;
+        let depth = image
+            .rgba
+            .chunks_exact(4)
+            .zip(&image.depth)
+            .map(|(p, &d)| if p[3] >= MIN_ALPHA { d / p[3] } else { 0.0 })
+            .collect();
+        views.push(ContentView {
+            rgb,
+            depth: Some(depth),
+            camera: Some(*cam),
+        });
+    }
+    Ok(views)
 }

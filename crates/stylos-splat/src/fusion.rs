@@ -27,6 +27,8 @@ pub enum FusionError {
 
 /// The fused voxels (V of them, from N points), all on the GPU.
 pub struct Fused {
+    /// Fuses further features of the same points.
+    pub plan: FeaturePlan,
     pub voxels: usize,
     /// `[V, 3]` i32 voxel keys, lexicographically ascending.
     pub keys: Tensor,
@@ -40,6 +42,91 @@ pub struct Fused {
     pub inverse: Tensor,
     /// `[N]` the softmax weight of every point within its voxel.
     pub weights: Tensor,
+}
+
+/// What fusing more features of the same points needs (the voxel assignment and the softmax
+/// weights, already sorted by voxel): new colours of the same geometry are fused without redoing
+/// the hashing and the sorts.
+pub struct FeaturePlan {
+    points: usize,
+    capacity: usize,
+    /// `[4]` u32, the voxel count first (drives the indirect dispatches).
+    count: Tensor,
+    /// `[N + 1]` first sorted point of every voxel.
+    start: Tensor,
+    /// `[N]` point indices sorted by voxel (stably).
+    order: Tensor,
+    /// `[N]` softmax weights in that order.
+    sorted_weights: Tensor,
+    voxels: usize,
+}
+
+impl FeaturePlan {
+    /// Points this plan fuses.
+    pub fn points(&self) -> usize {
+        self.points
+    }
+
+    /// Records the weighted voxel means of `features [N, F]`, as `[capacity, F]` (trim with
+    /// [`trim`](Self::trim) once the voxel count is known).
+    fn record(&self, b: &mut Batch, features: &Tensor) -> Result<Tensor, FusionError> {
+        let ctx = b.ctx();
+        let n = self.points;
+        if features.shape().first() != Some(&n) || features.dtype() != DType::F32 {
+            return Err(FusionError::Input(format!(
+                "features {:?} {:?} must be f32 [{n}, F]",
+                features.shape(),
+                features.dtype()
+            )));
+        }
+        let channels = features.numel() / n.max(1);
+        let out = Tensor::zeros(ctx, &[self.capacity, channels.max(1)], DType::F32)?;
+        let args = b.indirect_args(&self.count, 0, 64)?;
+        // Sweeps of at most 16 channels, each compiled for its exact width.
+        for first in (0..channels).step_by(16) {
+            let width = (channels - first).min(16);
+            let kernel = ctx.kernel(
+                "voxel/voxel_features.wgsl",
+                "voxel_features",
+                &[("CHANNELS", channels as f64), ("WIDTH", width as f64)],
+            )?;
+            let p = [first as u32, 0, 0, 0];
+            b.dispatch_indirect(
+                &kernel,
+                bytemuck::cast_slice(&p),
+                &[
+                    &self.count,
+                    &self.start,
+                    &self.order,
+                    &self.sorted_weights,
+                    features,
+                    &out,
+                ],
+                &args,
+                0,
+            )?;
+        }
+        Ok(out)
+    }
+
+    /// The first `voxels` rows of a recorded output, `[V, F]`.
+    fn trim(&self, t: Tensor) -> Result<Tensor, FusionError> {
+        let channels = t.numel() / self.capacity;
+        Ok(t.leading(self.voxels)?.reshape(&[self.voxels, channels])?)
+    }
+
+    /// Fuses `features [N, F]` of the same points into `[V, F]` (recorded and submitted; no
+    /// readback).
+    pub fn fuse_features(
+        &self,
+        ctx: &GpuContext,
+        features: &Tensor,
+    ) -> Result<Tensor, FusionError> {
+        let mut b = Batch::new(ctx);
+        let out = self.record(&mut b, features)?;
+        b.submit()?;
+        self.trim(out)
+    }
 }
 
 fn cover(n: usize, size: u32) -> Grid {
@@ -224,29 +311,19 @@ pub async fn fuse_async(
         &voxel_args64,
         0,
     )?;
-    let mut fused = Vec::new();
-    for f in features {
-        let channels = f.numel() / n.max(1);
-        let out = Tensor::zeros(ctx, &[cap, channels.max(1)], DType::F32)?;
-        // Sweeps of at most 16 channels, each compiled for its exact width.
-        for first in (0..channels).step_by(16) {
-            let width = (channels - first).min(16);
-            let kernel = ctx.kernel(
-                "voxel/voxel_features.wgsl",
-                "voxel_features",
-                &[("CHANNELS", channels as f64), ("WIDTH", width as f64)],
-            )?;
-            let p = [first as u32, 0, 0, 0];
-            b.dispatch_indirect(
-                &kernel,
-                bytemuck::cast_slice(&p),
-                &[&count, &start, &by_voxel.values, &sorted_weights, f, &out],
-                &voxel_args64,
-                0,
-            )?;
-        }
-        fused.push((out, channels));
-    }
+    let plan = FeaturePlan {
+        points: n,
+        capacity: cap,
+        count: count.clone(),
+        start,
+        order: by_voxel.values,
+        sorted_weights,
+        voxels: 0,
+    };
+    let fused = features
+        .iter()
+        .map(|f| plan.record(&mut b, f))
+        .collect::<Result<Vec<_>, FusionError>>()?;
     b.submit()?;
     // The one readback: how many voxels there are, and whether any point was unusable.
     let small = ctx.read_words_async(&[&count, &status]).await?;
@@ -261,11 +338,13 @@ pub async fn fuse_async(
         });
     }
     let voxels = if n == 0 { 0 } else { voxels };
+    let plan = FeaturePlan { voxels, ..plan };
     let features = fused
         .into_iter()
-        .map(|(t, c)| t.leading(voxels).and_then(|t| t.reshape(&[voxels, c])))
+        .map(|t| plan.trim(t))
         .collect::<Result<Vec<_>, _>>()?;
     Ok(Fused {
+        plan,
         voxels,
         keys: keys.leading(voxels)?,
         means: means.leading(voxels)?,

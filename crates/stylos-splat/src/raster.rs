@@ -338,12 +338,25 @@ impl Rasterizer {
         camera: &RasterCamera,
         background: [f32; 3],
     ) -> Result<Image> {
+        pollster::block_on(self.render_async(ctx, splats, camera, background))
+    }
+
+    /// [`render`](Self::render), awaiting the readback (works in the browser).
+    pub async fn render_async(
+        &mut self,
+        ctx: &stylos_gpu::GpuContext,
+        splats: &Splats<'_>,
+        camera: &RasterCamera,
+        background: [f32; 3],
+    ) -> Result<Image> {
         loop {
             let mut b = Batch::new(ctx);
             let frame = self.record(&mut b, splats, camera, background)?;
             b.submit()?;
             // One readback for the image, its depth and the intersection count.
-            let words = ctx.read_words(&[&frame.rgba, &frame.depth, &frame.sizes])?;
+            let words = ctx
+                .read_words_async(&[&frame.rgba, &frame.depth, &frame.sizes])
+                .await?;
             let needed = words[2][1] as usize;
             if needed <= frame.capacity {
                 let floats = |w: &[u32], t: &Tensor| {
@@ -356,16 +369,23 @@ impl Rasterizer {
                     depth: floats(&words[1], &frame.depth),
                 });
             }
-            let max_entries = (ctx.max_binding_bytes() / 4) as usize;
-            if needed > max_entries {
-                return Err(GpuError::BindingTooLarge {
-                    what: format!("{needed} tile intersections"),
-                    bytes: needed as u64 * 4,
-                    limit: ctx.max_binding_bytes(),
-                });
-            }
-            self.capacity = (needed + needed / 4).min(max_entries);
+            self.grow(ctx, needed)?;
         }
+    }
+
+    /// Sets the intersection capacity for a frame that needed `needed` (a quarter more, for
+    /// slightly different views); fails when even the largest binding cannot hold them.
+    pub fn grow(&mut self, ctx: &stylos_gpu::GpuContext, needed: usize) -> Result<()> {
+        let max_entries = (ctx.max_binding_bytes() / 4) as usize;
+        if needed > max_entries {
+            return Err(GpuError::BindingTooLarge {
+                what: format!("{needed} tile intersections"),
+                bytes: needed as u64 * 4,
+                limit: ctx.max_binding_bytes(),
+            });
+        }
+        self.capacity = (needed + needed / 4).min(max_entries);
+        Ok(())
     }
 }
 

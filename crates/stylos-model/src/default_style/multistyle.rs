@@ -9,7 +9,6 @@ use stylos_nn::weights::WeightFile;
 
 use super::cin::{NormMode, Normed};
 use super::transformer::{StyleParams, check_content, each, views_per_chunk};
-#[cfg(not(target_arch = "wasm32"))]
 use super::transformer::{chunk_params, run_padded};
 use super::weights::{EMBEDDED_MULTISTYLE26, Layers, embedded};
 use super::{BUILTIN_STYLES, Result, StyleError, StyleMix};
@@ -140,11 +139,30 @@ impl MultiStyle26 {
         mode: &NormMode,
         max_views: usize,
     ) -> Result<Vec<f32>> {
+        pollster::block_on(
+            self.stylize_planar_in_chunks_async(ctx, views, n, hw, mixes, mode, max_views),
+        )
+    }
+
+    /// [`stylize_planar_in_chunks`](Self::stylize_planar_in_chunks), awaiting the readback (works
+    /// in the browser).
+    #[allow(clippy::too_many_arguments)]
+    pub async fn stylize_planar_in_chunks_async(
+        &self,
+        ctx: &GpuContext,
+        views: &[f32],
+        n: usize,
+        hw: (usize, usize),
+        mixes: &[&StyleMix],
+        mode: &NormMode<'_>,
+        max_views: usize,
+    ) -> Result<Vec<f32>> {
         let per_chunk = |hp, wp| Ok(Self::views_per_chunk(ctx, hp, wp)?.min(max_views.max(1)));
         run_padded(ctx, views, n, hw, per_chunk, |b, chunks, ranges| {
             let params = chunk_params(mixes, ranges, |m| self.params(ctx, b, m))?;
             self.record_chunks(b, chunks, &params, mode)
         })
+        .await
     }
 
     /// Records the stylization of `content` `[N, 3, H, W]`.

@@ -271,10 +271,29 @@ impl StylePredictor {
     /// The embedding of an already prepared `[1, 3, 256, 256]` input in `[0, 1]` (native only).
     #[cfg(not(target_arch = "wasm32"))]
     pub fn embed_planar(&self, ctx: &GpuContext, input: &[f32]) -> Result<super::StyleEmbedding> {
+        pollster::block_on(self.embed_planar_async(ctx, input))
+    }
+
+    /// [`embed`](Self::embed), awaiting the readback (works in the browser).
+    pub async fn embed_async(
+        &self,
+        ctx: &GpuContext,
+        image: &super::RgbImage,
+    ) -> Result<super::StyleEmbedding> {
+        self.embed_planar_async(ctx, &image.style_input()).await
+    }
+
+    /// [`embed_planar`](Self::embed_planar), awaiting the readback.
+    pub async fn embed_planar_async(
+        &self,
+        ctx: &GpuContext,
+        input: &[f32],
+    ) -> Result<super::StyleEmbedding> {
         let x = Tensor::from_f32(ctx, &[1, 3, STYLE_SIZE, STYLE_SIZE], input)?;
         let mut b = Batch::new(ctx);
         let v = self.record(&mut b, &x, None)?;
         b.submit()?;
-        super::StyleEmbedding::new(v.to_f32_vec(ctx)?)
+        let values = ctx.read_all_async(&[&v]).await?.remove(0);
+        super::StyleEmbedding::new(values)
     }
 }

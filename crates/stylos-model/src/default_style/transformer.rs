@@ -2,7 +2,6 @@
 //! five residual blocks and three expanding convs, every one of the last 13 followed by conditional
 //! instance norm whose γ and β are affine maps of the 100-d style embedding. All padding is reflect
 //! padding; the two upsamplings are nearest ×2 before the pad.
-#[cfg(not(target_arch = "wasm32"))]
 use std::ops::Range;
 
 use stylos_gpu::{Batch, GpuContext, Tensor};
@@ -175,7 +174,7 @@ impl StyleTransformer {
         n: usize,
         hw: (usize, usize),
         styles: &[&StyleEmbedding],
-        mode: &NormMode,
+        mode: &NormMode<'_>,
     ) -> Result<Vec<f32>> {
         self.stylize_planar_in_chunks(ctx, views, n, hw, styles, mode, usize::MAX)
     }
@@ -191,7 +190,25 @@ impl StyleTransformer {
         n: usize,
         hw: (usize, usize),
         styles: &[&StyleEmbedding],
-        mode: &NormMode,
+        mode: &NormMode<'_>,
+        max_views: usize,
+    ) -> Result<Vec<f32>> {
+        pollster::block_on(
+            self.stylize_planar_in_chunks_async(ctx, views, n, hw, styles, mode, max_views),
+        )
+    }
+
+    /// [`stylize_planar_in_chunks`](Self::stylize_planar_in_chunks), awaiting the readback (works
+    /// in the browser).
+    #[allow(clippy::too_many_arguments)]
+    pub async fn stylize_planar_in_chunks_async(
+        &self,
+        ctx: &GpuContext,
+        views: &[f32],
+        n: usize,
+        hw: (usize, usize),
+        styles: &[&StyleEmbedding],
+        mode: &NormMode<'_>,
         max_views: usize,
     ) -> Result<Vec<f32>> {
         let per_chunk = |hp, wp| Ok(Self::views_per_chunk(ctx, hp, wp)?.min(max_views.max(1)));
@@ -199,6 +216,7 @@ impl StyleTransformer {
             let params = chunk_params(styles, ranges, |s| self.params(ctx, b, s))?;
             self.record_chunks(b, chunks, &params, mode, None)
         })
+        .await
     }
 
     /// Records the stylization of `content` `[N, 3, H, W]`. With `trace`, named intermediates are
@@ -364,8 +382,7 @@ pub(crate) fn views_per_chunk(
 /// a multiple of 4 (what the networks' size rule needs, done as the original package does it),
 /// uploads them in chunks of at most `per_chunk(padded h, padded w)` views, runs `run` on the
 /// chunks (with the view range of each) in one batch and crops the result back.
-#[cfg(not(target_arch = "wasm32"))]
-pub(crate) fn run_padded(
+pub(crate) async fn run_padded(
     ctx: &GpuContext,
     views: &[f32],
     n: usize,
@@ -400,13 +417,12 @@ pub(crate) fn run_padded(
     let ys = run(&mut b, &chunks, &ranges)?;
     b.submit()?;
     let refs: Vec<&Tensor> = ys.iter().collect();
-    let out: Vec<f32> = ctx.read_all(&refs)?.concat();
+    let out: Vec<f32> = ctx.read_all_async(&refs).await?.concat();
     Ok(super::crop(&out, 3 * n, (hp, wp), (h, w)))
 }
 
 /// The style parameters of each chunk: one set shared by all chunks when there is one style, or
 /// each chunk's own slice of per-view styles.
-#[cfg(not(target_arch = "wasm32"))]
 pub(crate) fn chunk_params<S>(
     styles: &[S],
     ranges: &[Range<usize>],

@@ -3,12 +3,12 @@
 //! q/k LayerNorm and 2D RoPE) and the style aggregator's CrossBlocks. Token tensors are
 //! `[B, L, C]`; positions `[B, L, 2]` (y, x) I32.
 use stylos_gpu::{Batch, GpuContext, Tensor};
+use stylos_nn::Activation;
 use stylos_nn::attention::{AttentionOptions, Heads, Layout, attention};
 use stylos_nn::elementwise::{BinaryOp, add, binary};
 use stylos_nn::layernorm::layer_norm;
 use stylos_nn::linear::{LinearOptions, linear};
 use stylos_nn::weights::WeightFile;
-use stylos_nn::Activation;
 
 use super::{Result, StylosError};
 

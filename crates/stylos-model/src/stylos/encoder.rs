@@ -3,10 +3,10 @@
 //! and global blocks with its taps (§2.4), and the style aggregator's CrossBlocks over the content
 //! tokens against the style image's tokens (§2.6).
 use stylos_gpu::{Batch, GpuContext, Tensor};
+use stylos_nn::Activation;
 use stylos_nn::channels::{concat_channels, slice_channels};
 use stylos_nn::elementwise::{BinaryOp, binary};
 use stylos_nn::weights::WeightFile;
-use stylos_nn::Activation;
 
 use super::blocks::{Block, BlockSpec, CrossBlock, Linear, Loader, Norm, repeat_batch};
 use super::checkpoint::PREFIX;
