@@ -1,6 +1,8 @@
 //! Content views of any source by its path: a glTF scene (its own cameras when it has enough, else a
 //! ring around it), a 3DGS `.ply` (a ring around it) or an RGB-D folder. Shared by the `render`
 //! command, the viewer and the `content_views` example. Reading by path is native only.
+// In the browser only the byte-based parts are used.
+#![cfg_attr(target_arch = "wasm32", allow(unused_imports))]
 use std::path::Path;
 
 use stylos_gpu::GpuContext;

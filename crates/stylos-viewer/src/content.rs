@@ -26,15 +26,22 @@ pub enum Source {
     Bytes { name: String, bytes: Vec<u8> },
     /// A file or an RGB-D folder on disk (native only).
     Path(PathBuf),
+    /// A folder of unposed photos, for the Stylos network (native only).
+    Photos(PathBuf),
 }
 
 impl Source {
     /// A short name for the UI.
+    /// Unposed photos, which only the Stylos network can stylize.
+    pub fn is_photos(&self) -> bool {
+        matches!(self, Source::Photos(_))
+    }
+
     pub fn name(&self) -> String {
         match self {
             Source::Default => "Default scene (still life)".into(),
             Source::Bytes { name, .. } => name.clone(),
-            Source::Path(p) => p
+            Source::Path(p) | Source::Photos(p) => p
                 .file_name()
                 .map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into()),
         }
@@ -118,6 +125,7 @@ pub async fn load(
         }
         Source::Bytes { name, bytes } => from_bytes(ctx, name, bytes, Path::new("."), s).await?,
         Source::Path(path) => from_path(ctx, path, s).await?,
+        Source::Photos(path) => (photo_folder(path, s)?, OPENCV_UP),
     };
     if views.is_empty() {
         return Err(SceneError::Input(format!("{name}: no content views")));
@@ -183,6 +191,21 @@ async fn from_path(
         std::fs::read(path).map_err(|e| SceneError::Input(format!("{}: {e}", path.display())))?;
     let folder = path.parent().unwrap_or(Path::new("."));
     from_bytes(ctx, &path.display().to_string(), &bytes, folder, s).await
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+fn photo_folder(path: &Path, s: ViewSettings) -> Result<Vec<ContentView>, SceneError> {
+    let mut views = stylos::scene::photos::read_folder(path, crate::network::photo_fit(s.size))?;
+    views.truncate(s.views);
+    Ok(views)
+}
+
+#[cfg(target_arch = "wasm32")]
+fn photo_folder(path: &Path, _s: ViewSettings) -> Result<Vec<ContentView>, SceneError> {
+    Err(SceneError::Input(format!(
+        "{}: photo folders need the desktop viewer (the Stylos network runs natively)",
+        path.display()
+    )))
 }
 
 #[cfg(target_arch = "wasm32")]

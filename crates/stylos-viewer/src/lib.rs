@@ -7,6 +7,8 @@ pub mod content;
 pub mod engine;
 mod files;
 pub mod jobs;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod network;
 pub mod orbit;
 pub mod scene_view;
 #[cfg(not(target_arch = "wasm32"))]

@@ -38,6 +38,14 @@ pub enum Step {
     Zoom(f32),
     /// Opens a content file or folder.
     Open(PathBuf),
+    /// Opens a folder of photos (for the Stylos network).
+    OpenPhotos(PathBuf),
+    /// Loads a Stylos checkpoint folder.
+    LoadCheckpoint(PathBuf),
+    /// The number of content views to make (then makes them).
+    Views(usize),
+    /// The side of the content views (then makes them).
+    ViewSize(u32),
     /// A screenshot of the whole window (PNG).
     Screenshot(PathBuf),
     /// The 3D view's own pixels, complete (PNG).
@@ -157,6 +165,16 @@ impl Script {
                 self.frames_left = 2;
             }
             Step::Open(p) => app.open(crate::content::Source::Path(p)),
+            Step::OpenPhotos(p) => app.open(crate::content::Source::Photos(p)),
+            Step::LoadCheckpoint(p) => app.load_checkpoint(p),
+            Step::Views(n) => {
+                app.view_settings.views = n;
+                app.open(app.source.clone());
+            }
+            Step::ViewSize(n) => {
+                app.view_settings.size = n;
+                app.open(app.source.clone());
+            }
             Step::Screenshot(path) => {
                 let slot = Arc::new(Mutex::new(None));
                 let s = slot.clone();

@@ -3,6 +3,8 @@
 //! next); the panels, the 3D view and the exports are in the files beside it, the work itself in
 //! [`crate::engine`].
 mod exports;
+#[cfg(not(target_arch = "wasm32"))]
+mod network_jobs;
 mod panels;
 mod view3d;
 
@@ -45,6 +47,10 @@ enum Running {
     Stylize(Job<StylizeOutput>),
     Swatches(Job<Swatches>),
     Export(Job<String>),
+    #[cfg(not(target_arch = "wasm32"))]
+    Network(Job<Arc<stylos::pipeline::network::StylosNetwork>>),
+    #[cfg(not(target_arch = "wasm32"))]
+    NetworkStylize(Job<crate::network::NetworkRun>, StyleSettings),
 }
 
 impl Running {
@@ -55,6 +61,10 @@ impl Running {
             Running::Stylize(j) => (&j.label, &j.progress),
             Running::Swatches(j) => (&j.label, &j.progress),
             Running::Export(j) => (&j.label, &j.progress),
+            #[cfg(not(target_arch = "wasm32"))]
+            Running::Network(j) => (&j.label, &j.progress),
+            #[cfg(not(target_arch = "wasm32"))]
+            Running::NetworkStylize(j, _) => (&j.label, &j.progress),
         }
     }
 }
@@ -65,6 +75,8 @@ struct Pending {
     content: bool,
     stylize: bool,
     swatches: bool,
+    /// A Stylos checkpoint folder to load.
+    checkpoint: Option<std::path::PathBuf>,
 }
 
 /// The whole viewer state.
@@ -98,11 +110,20 @@ pub struct ViewerApp {
     /// Physical size of the 3D view.
     view_pixels: (u32, u32),
     export_dir: String,
+    #[cfg(not(target_arch = "wasm32"))]
     path_input: String,
+    #[cfg(not(target_arch = "wasm32"))]
     style_path_input: String,
     /// Completed stylizations (for scripted sessions).
     pub stylizations: usize,
     egui_ctx: Option<egui::Context>,
+    /// The paper's network, once a checkpoint is loaded (native only).
+    #[cfg(not(target_arch = "wasm32"))]
+    network: Option<Arc<stylos::pipeline::network::StylosNetwork>>,
+    #[cfg(not(target_arch = "wasm32"))]
+    checkpoint_input: String,
+    #[cfg(not(target_arch = "wasm32"))]
+    photos_input: String,
     /// When the viewer started (the web demo reports its time to the first stylization).
     started: web_time::Instant,
 }
@@ -137,16 +158,25 @@ impl ViewerApp {
                 content: true,
                 stylize: true,
                 swatches: true,
+                checkpoint: None,
             },
             errors: Vec::new(),
             timings: Vec::new(),
             frame_ms: Arc::new(Mutex::new(None)),
             view_pixels: (0, 0),
             export_dir: "stylos-viewer-out".into(),
+            #[cfg(not(target_arch = "wasm32"))]
             path_input: String::new(),
+            #[cfg(not(target_arch = "wasm32"))]
             style_path_input: String::new(),
             stylizations: 0,
             egui_ctx: None,
+            #[cfg(not(target_arch = "wasm32"))]
+            network: None,
+            #[cfg(not(target_arch = "wasm32"))]
+            checkpoint_input: String::new(),
+            #[cfg(not(target_arch = "wasm32"))]
+            photos_input: String::new(),
             started: web_time::Instant::now(),
         }
     }
@@ -155,12 +185,17 @@ impl ViewerApp {
         &self.gpu
     }
 
+    fn pending_checkpoint(&self) -> Option<&std::path::Path> {
+        self.pending.checkpoint.as_deref()
+    }
+
     /// No job running and none waiting.
     pub fn is_idle(&self) -> bool {
         self.running.is_none()
             && !self.pending.content
             && !self.pending.stylize
             && !self.pending.swatches
+            && self.pending.checkpoint.is_none()
             && self.shown == Some(self.settings)
     }
 
@@ -245,6 +280,14 @@ impl ViewerApp {
                     Ok(msg) => log::info!("{msg}"),
                     Err(e) => self.report(format!("export: {e}")),
                 }),
+                #[cfg(not(target_arch = "wasm32"))]
+                Running::Network(j) => j.take_result().map(|r| self.network_loaded(r)),
+                #[cfg(not(target_arch = "wasm32"))]
+                Running::NetworkStylize(j, settings) => {
+                    let settings = *settings;
+                    j.take_result()
+                        .map(|r| self.network_stylize_done(r, settings))
+                }
             };
             if finished.is_some() {
                 self.running = None;
@@ -276,9 +319,19 @@ impl ViewerApp {
                         .map_err(|e| e.to_string())
                 },
             )));
+        } else if self.pending_checkpoint().is_some() {
+            #[cfg(not(target_arch = "wasm32"))]
+            if let Some(dir) = self.pending.checkpoint.take() {
+                self.start_network_load(progress, dir);
+            }
         } else if self.pending.stylize && self.content.is_some() {
             self.pending.stylize = false;
-            self.start_stylize(progress);
+            if self.source.is_photos() {
+                #[cfg(not(target_arch = "wasm32"))]
+                self.start_network_stylize(progress);
+            } else {
+                self.start_stylize(progress);
+            }
         } else if self.pending.swatches {
             self.pending.swatches = false;
             self.start_swatches(progress);
@@ -528,7 +581,6 @@ impl ViewerApp {
         let dropped = ctx.input(|i| i.raw.dropped_files.clone());
         for f in dropped {
             let path = f.path().to_path_buf();
-            let name = path.display().to_string();
             let ext = path
                 .extension()
                 .and_then(|e| e.to_str())
@@ -537,6 +589,7 @@ impl ViewerApp {
             let image = matches!(ext.as_str(), "png" | "jpg" | "jpeg");
             #[cfg(not(target_arch = "wasm32"))]
             {
+                let name = path.display().to_string();
                 if image {
                     match f.bytes() {
                         Ok(b) => {

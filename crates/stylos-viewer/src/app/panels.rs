@@ -32,6 +32,8 @@ impl ViewerApp {
             }
         });
         ui.small("or drop a file on the window");
+        #[cfg(not(target_arch = "wasm32"))]
+        self.network_panel(ui);
         ui.separator();
         let mut s = self.view_settings;
         ui.add(egui::Slider::new(&mut s.views, 1..=32).text("views"));
