@@ -9,7 +9,7 @@ struct Params { n: u32, mask: u32, _p0: u32, _p1: u32 }
 @group(0) @binding(4) var<storage, read_write> slot_of_point: array<u32>;
 
 fn mix(lo: u32, hi: u32) -> u32 {
-    var h = lo * 0x9e3779b1u ^ (hi + 0x7f4a7c15u) * 0x85ebca77u;
+    var h = (lo * 0x9e3779b1u) ^ ((hi + 0x7f4a7c15u) * 0x85ebca77u);
     h ^= h >> 15u;
     h *= 0x2c1b3c6du;
     h ^= h >> 12u;

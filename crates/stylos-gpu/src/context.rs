@@ -36,6 +36,9 @@ pub struct GpuContext {
     pub(crate) kernels: KernelCache,
     pub(crate) profiler: Mutex<Option<Profiler>>,
     placeholder: std::sync::OnceLock<crate::Tensor>,
+    /// The first GPU error no error scope caught (in the browser, where scopes resolve
+    /// asynchronously): the next readback reports it instead of returning wrong data.
+    uncaptured: std::sync::Arc<Mutex<Option<String>>>,
 }
 
 /// Features we use when the adapter has them.
@@ -160,6 +163,16 @@ impl GpuContext {
             caps.shader_f16,
             caps.timestamps
         );
+        let uncaptured = std::sync::Arc::new(Mutex::new(None));
+        #[cfg(target_arch = "wasm32")]
+        {
+            let slot = uncaptured.clone();
+            device.on_uncaptured_error(std::sync::Arc::new(move |e: wgpu::Error| {
+                log::error!("GPU error: {e}");
+                let mut s = slot.lock().unwrap_or_else(|p| p.into_inner());
+                s.get_or_insert_with(|| e.to_string());
+            }));
+        }
         Self {
             limits: device.limits(),
             device,
@@ -169,14 +182,28 @@ impl GpuContext {
             kernels: KernelCache::default(),
             profiler: Mutex::new(None),
             placeholder: std::sync::OnceLock::new(),
+            uncaptured,
         }
+    }
+
+    /// The first GPU error that no error scope caught since the last call, if any.
+    pub fn take_uncaptured_error(&self) -> Option<String> {
+        self.uncaptured
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .take()
     }
 
     /// One line naming the adapter and backend, for logs and CLI banners.
     pub fn describe(&self) -> String {
+        // Browsers may keep the adapter's name to themselves.
+        let name = match self.adapter_info.name.as_str() {
+            "" => "unnamed adapter",
+            n => n,
+        };
         format!(
-            "{} ({:?}, {:?})",
-            self.adapter_info.name, self.adapter_info.backend, self.adapter_info.device_type
+            "{name} ({:?}, {:?})",
+            self.adapter_info.backend, self.adapter_info.device_type
         )
     }
 

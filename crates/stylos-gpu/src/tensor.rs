@@ -366,6 +366,11 @@ impl GpuContext {
         for m in maps {
             m.await.map_err(|e| GpuError::Readback(e.to_string()))?;
         }
+        if let Some(e) = self.take_uncaptured_error() {
+            return Err(GpuError::Validation(format!(
+                "an earlier GPU command failed: {e}"
+            )));
+        }
         staging
             .iter()
             .map(|buf| {
