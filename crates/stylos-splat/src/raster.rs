@@ -373,6 +373,11 @@ impl Rasterizer {
         }
     }
 
+    /// Intersections the buffers of the next frame hold.
+    pub fn capacity(&self) -> usize {
+        self.capacity
+    }
+
     /// Sets the intersection capacity for a frame that needed `needed` (a quarter more, for
     /// slightly different views); fails when even the largest binding cannot hold them.
     pub fn grow(&mut self, ctx: &stylos_gpu::GpuContext, needed: usize) -> Result<()> {

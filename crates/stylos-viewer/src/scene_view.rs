@@ -85,6 +85,11 @@ impl SceneView {
         self.gaussians.as_ref().map_or(0, |g| g.len())
     }
 
+    /// Tile intersections the next frame's buffers hold.
+    pub fn capacity(&self) -> usize {
+        self.rasterizer.capacity()
+    }
+
     pub fn has_scene(&self) -> bool {
         self.gaussians.is_some()
     }
@@ -269,6 +274,11 @@ impl SceneView {
         if needed > self.probe.capacity {
             self.rasterizer.grow(ctx, needed)?;
             return Ok(true);
+        }
+        // Every frame allocates (and the driver clears) buffers of the full capacity: after a
+        // close-up needed many, shrink back once far fewer are needed.
+        if needed < self.probe.capacity / 3 && self.probe.capacity > 4096 {
+            self.rasterizer.grow(ctx, needed.max(1024))?;
         }
         Ok(false)
     }

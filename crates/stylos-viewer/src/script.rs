@@ -198,6 +198,7 @@ impl Script {
                 let (w, h) = app.view_size();
                 self.log.push(serde_json::json!({"time_frames": n, "ms": ms,
                     "median_ms": median, "width": w, "height": h,
+                    "capacity": app.view.capacity(),
                     "gaussians": app.view.gaussians()}));
             }
             Step::Report(path) => {
