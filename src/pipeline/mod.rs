@@ -152,11 +152,7 @@ pub async fn stylize_views_async(
     (0..n)
         .map(|i| {
             let v = &out[i * 3 * plane..(i + 1) * 3 * plane];
-            Ok(Rgb8::from_unit(
-                w,
-                h,
-                (0..plane).flat_map(|p| [v[p], v[plane + p], v[2 * plane + p]]),
-            )?)
+            Ok(Rgb8::from_planar_unit(w, h, v)?)
         })
         .collect()
 }

@@ -34,6 +34,22 @@ impl Rgb8 {
         Self::new(width, height, data)
     }
 
+    /// From one planar image `[3, height, width]` of values in [0, 1] (what the networks output).
+    pub fn from_planar_unit(width: u32, height: u32, planar: &[f32]) -> Result<Self> {
+        let plane = (width * height) as usize;
+        if planar.len() != 3 * plane {
+            return Err(SceneError::Input(format!(
+                "{} planar values are not an RGB image of {width}×{height}",
+                planar.len()
+            )));
+        }
+        Self::from_unit(
+            width,
+            height,
+            (0..plane).flat_map(|p| [planar[p], planar[plane + p], planar[2 * plane + p]]),
+        )
+    }
+
     /// A contact sheet: cells of `tile_w × tile_h` in rows, `gap` white pixels apart, on a white
     /// sheet as wide as the longest row. Empty cells stay white; larger images are cropped.
     pub fn sheet(

@@ -297,11 +297,10 @@ pub async fn swatches(
             .await
             .map_err(|e| e.to_string())?;
         for (k, (i, _)) in builtins.iter().enumerate() {
-            out.push((
-                *i,
-                planar_to_rgb(&y[k * 3 * w * h..(k + 1) * 3 * w * h], w, h),
-                None,
-            ));
+            let planar = &y[k * 3 * w * h..(k + 1) * 3 * w * h];
+            let swatch =
+                Rgb8::from_planar_unit(w as u32, h as u32, planar).map_err(|e| e.to_string())?;
+            out.push((*i, swatch, None));
         }
     }
     let images: Vec<&(usize, StyleEntry)> =
@@ -330,19 +329,6 @@ pub async fn swatches(
         out.push((*i, v.into_iter().next().ok_or("no swatch")?, Some(emb)));
     }
     Ok(out)
-}
-
-fn planar_to_rgb(v: &[f32], w: usize, h: usize) -> Rgb8 {
-    let plane = w * h;
-    let data = (0..plane)
-        .flat_map(|p| [v[p], v[plane + p], v[2 * plane + p]])
-        .map(|c| (c.clamp(0.0, 1.0) * 255.0).round() as u8)
-        .collect();
-    Rgb8 {
-        width: w as u32,
-        height: h as u32,
-        data,
-    }
 }
 
 #[cfg(test)]
