@@ -5,6 +5,13 @@ use crate::{
     tensor::Tensor,
 };
 
+/// A resource bound after a dispatch's uniform block: a tensor (as storage, or as a uniform block
+/// where the kernel declares one) or a texture view.
+pub enum Binding<'t> {
+    Tensor(&'t Tensor),
+    Texture(&'t wgpu::TextureView),
+}
+
 /// Many dispatches recorded into one command buffer and submitted together.
 pub struct Batch<'a> {
     ctx: &'a GpuContext,
@@ -122,6 +129,36 @@ impl<'a> Batch<'a> {
         buffers: &[&wgpu::Buffer],
         dispatch: Dispatch,
     ) -> Result<()> {
+        let resources: Vec<wgpu::BindingResource> =
+            buffers.iter().map(|b| b.as_entire_binding()).collect();
+        self.record_resources(kernel, params, resources, dispatch)
+    }
+
+    /// As [`Batch::dispatch`], with textures among the bindings (at 1, 2, ... in order).
+    pub fn dispatch_bindings(
+        &mut self,
+        kernel: &Kernel,
+        params: &[u8],
+        bindings: &[Binding],
+        grid: Grid,
+    ) -> Result<()> {
+        let resources = bindings
+            .iter()
+            .map(|b| match b {
+                Binding::Tensor(t) => t.buffer().as_entire_binding(),
+                Binding::Texture(v) => wgpu::BindingResource::TextureView(v),
+            })
+            .collect();
+        self.record_resources(kernel, params, resources, Dispatch::Direct(grid))
+    }
+
+    fn record_resources(
+        &mut self,
+        kernel: &Kernel,
+        params: &[u8],
+        resources: Vec<wgpu::BindingResource>,
+        dispatch: Dispatch,
+    ) -> Result<()> {
         let device = &self.ctx.device;
         let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("params"),
@@ -132,10 +169,10 @@ impl<'a> Batch<'a> {
             binding: 0,
             resource: uniform.as_entire_binding(),
         }];
-        for (i, b) in buffers.iter().enumerate() {
+        for (i, resource) in resources.into_iter().enumerate() {
             entries.push(wgpu::BindGroupEntry {
                 binding: i as u32 + 1,
-                resource: b.as_entire_binding(),
+                resource,
             });
         }
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);

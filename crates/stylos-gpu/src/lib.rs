@@ -9,7 +9,7 @@ mod kernels;
 mod profile;
 mod tensor;
 
-pub use batch::Batch;
+pub use batch::{Batch, Binding};
 pub use context::{Capabilities, GpuContext, GpuOptions};
 pub use error::{GpuError, Result};
 pub use grid::Grid;

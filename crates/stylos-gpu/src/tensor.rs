@@ -94,7 +94,10 @@ impl Tensor {
         .union(wgpu::BufferUsages::COPY_SRC)
         .union(wgpu::BufferUsages::COPY_DST)
         // So a kernel can write dispatch sizes that stay on the GPU (data-dependent counts).
-        .union(wgpu::BufferUsages::INDIRECT);
+        .union(wgpu::BufferUsages::INDIRECT)
+        // So small constant tensors (packed conv weights) can be read as uniform blocks, which CPU
+        // drivers load far faster than storage.
+        .union(wgpu::BufferUsages::UNIFORM);
 
     /// A zero-filled tensor.
     pub fn zeros(ctx: &GpuContext, shape: &[usize], dtype: DType) -> Result<Self> {

@@ -16,7 +16,7 @@
 //!
 //! A direct kernel with one output per invocation and the padding computed inline is the fallback when
 //! a single padded image would not fit a binding.
-use stylos_gpu::{Batch, DType, GpuError, Grid, Result, Tensor};
+use stylos_gpu::{Batch, Binding, DType, GpuError, Grid, Result, Tensor, wgpu};
 
 use crate::instance_norm::{ChannelAffine, channel_affine};
 use crate::{activation::Activation, params::Params};
@@ -140,7 +140,14 @@ pub enum ConvPath {
     Portable,
     /// Always the direct one-output-per-invocation kernel.
     General,
+    /// As `Auto` but the padded input always in a storage buffer (the subgroup kernels without the
+    /// texture variants).
+    Buffers,
 }
+
+/// Floats in the uniform block the texture kernels read their packed weights from (64 KiB, the
+/// smallest uniform binding limit WebGPU guarantees).
+const UNIFORM_WEIGHTS: usize = 16384;
 
 /// Output channels per invocation of the tiled 3×3 kernel (its WGSL is written for this value).
 const TILE_M: usize = 8;
@@ -722,7 +729,7 @@ fn conv_padded(
     // conv_work gives each block min(items, 64) consecutive lanes. Only CPU adapters gain from it
     // (GPUs load uniform weights once per subgroup anyway).
     let caps = &ctx.caps;
-    let subgroup = path == ConvPath::Auto
+    let subgroup = matches!(path, ConvPath::Auto | ConvPath::Buffers)
         && caps.subgroups
         && caps.subgroup_min_size >= 8
         && ctx.adapter_info.device_type == wgpu::DeviceType::Cpu
@@ -744,7 +751,23 @@ fn conv_padded(
     if per_image > limit || (packed_len * 4) as u64 > limit {
         return Ok(false);
     }
-    let chunk = ((limit / per_image) as usize).min(s.n);
+    let mut chunk = ((limit / per_image) as usize).min(s.n);
+    // CPU adapters read the padded input from a texture and the weights from a uniform block where
+    // both fit (see tools/gen_conv_texture.py).
+    let max_3d = ctx.limits.max_texture_dimension_3d as usize;
+    let texture = subgroup
+        && path == ConvPath::Auto
+        && (matches!(kind, Padded::Tiled3x3 | Padded::Row9) || is_stride2_3x3(kind, s, o))
+        && packed_len <= UNIFORM_WEIGHTS
+        && geo.wp.div_ceil(4) <= max_3d
+        && geo.hp <= max_3d
+        && s.cin <= max_3d;
+    if texture {
+        chunk = chunk.min(max_3d / s.cin);
+        return conv_textured(
+            b, x, transform, weight, bias, o, s, out, kind, &geo, chunk, m,
+        );
+    }
 
     let packed = if kind == Padded::PerChannel {
         weight.clone()
@@ -856,6 +879,187 @@ fn conv_padded(
     Ok(true)
 }
 
+/// Whether a blocked-kernel conv is the 3×3 stride-2 case that has a texture kernel.
+fn is_stride2_3x3(kind: Padded, s: &Shape, o: &Conv2dOptions) -> bool {
+    kind == Padded::Blocked && s.kh == 3 && s.kw == 3 && o.stride == (2, 2) && o.groups == 1
+}
+
+/// The padded input of a chunk of images in a 3-D rgba32float texture: texel (x4, y, plane) holds
+/// padded columns 4·x4 .. 4·x4 + 3 of row y of image-channel `plane`.
+struct PaddedTexture {
+    sampled: wgpu::TextureView,
+    storage: wgpu::TextureView,
+}
+
+impl PaddedTexture {
+    fn new(ctx: &stylos_gpu::GpuContext, wp: usize, hp: usize, planes: usize) -> Self {
+        let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("padded conv input"),
+            size: wgpu::Extent3d {
+                width: wp.div_ceil(4) as u32,
+                height: hp as u32,
+                depth_or_array_layers: planes as u32,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D3,
+            format: wgpu::TextureFormat::Rgba32Float,
+            usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        });
+        let view = || texture.create_view(&wgpu::TextureViewDescriptor::default());
+        Self {
+            sampled: view(),
+            storage: view(),
+        }
+    }
+}
+
+/// [`conv_padded`] for CPU adapters: the padded copy goes to a texture and the packed weights to a
+/// uniform block, so the conv's loads are gathers instead of one-lane-at-a-time storage loads.
+#[allow(clippy::too_many_arguments)]
+fn conv_textured(
+    b: &mut Batch,
+    x: &Tensor,
+    transform: Option<&InputTransform>,
+    weight: &Tensor,
+    bias: Option<&Tensor>,
+    o: &Conv2dOptions,
+    s: &Shape,
+    out: &Tensor,
+    kind: Padded,
+    geo: &Geometry,
+    chunk: usize,
+    m: usize,
+) -> Result<bool> {
+    let ctx = b.ctx();
+    let cout_g = s.cout / o.groups;
+    // The texture kernels read whole texels, so rows are a whole number of them; the stride-2
+    // kernel reads 20 columns from 16 per block of 8 outputs.
+    let wp = if kind == Padded::Blocked {
+        geo.wp.max(16 * geo.xb + 4)
+    } else {
+        geo.wp
+    }
+    .next_multiple_of(4);
+    let packed = pack_weights(b, weight, o.groups, m)?;
+    let uniform = Tensor::zeros(ctx, &[UNIFORM_WEIGHTS], DType::F32)?;
+    b.copy(&packed, &uniform);
+    let act = act_constant(o.activation);
+    let conv = match kind {
+        Padded::Tiled3x3 => ctx.kernel("nn/conv2d_3x3_texture.wgsl", "conv3x3_texture", &act)?,
+        Padded::Blocked => ctx.kernel("nn/conv2d_s2_texture.wgsl", "conv_s2_texture", &act)?,
+        _ => ctx.kernel(
+            "nn/conv2d_row9_texture.wgsl",
+            &format!("conv_row9_m{}_texture", row9_block(cout_g).0),
+            &act,
+        )?,
+    };
+    let identity = InputTransform::default();
+    let t = transform.unwrap_or(&identity);
+    let up = t.up();
+    let flags = t.affine.flags(x)?;
+    let pad = ctx.kernel(
+        "nn/conv2d_pad_texture.wgsl",
+        "pad_texture",
+        &[("ACT", t.affine.act.code() as f64)],
+    )?;
+    let placeholder = ctx.placeholder();
+    let [mean, var, scale, shift, residual] = t.affine.bindings(&placeholder);
+    let bias_t = bias.unwrap_or(&placeholder);
+    let has_bias = bias.is_some() as usize;
+    let padded = PaddedTexture::new(ctx, wp, geo.hp, chunk * s.cin);
+    let p = o.padding;
+    let (h, w) = (s.h, s.w);
+    let mut n0 = 0;
+    while n0 < s.n {
+        let nc = chunk.min(s.n - n0);
+        let total = nc * s.cin * geo.hp * wp.div_ceil(8);
+        let params = Params::new()
+            .u(s.cin)
+            .u(h)
+            .u(w)
+            .u(geo.hp)
+            .u(wp)
+            .u(p.top)
+            .u(p.left)
+            .u(h + p.top + p.bottom)
+            .u(w + p.left + p.right)
+            .u((o.mode == PadMode::Reflect) as usize)
+            .u(n0)
+            .u(total)
+            .u(up.trailing_zeros() as usize)
+            .u(flags as usize)
+            .u(t.affine.act.code() as usize)
+            .f(t.affine.eps);
+        b.dispatch_bindings(
+            &pad,
+            params.bytes(),
+            &[
+                Binding::Tensor(x),
+                Binding::Tensor(mean),
+                Binding::Tensor(var),
+                Binding::Tensor(scale),
+                Binding::Tensor(shift),
+                Binding::Texture(&padded.storage),
+                Binding::Tensor(residual),
+            ],
+            Grid::cover(total as u64, 256),
+        )?;
+        let ncob = cout_g.div_ceil(m);
+        let nblk = o.groups * ncob;
+        let params = match kind {
+            Padded::Tiled3x3 => Params::new()
+                .u(s.cin)
+                .u(s.cout)
+                .u(s.ho)
+                .u(s.wo)
+                .u(geo.hp)
+                .u(wp / 4)
+                .u(ncob)
+                .u(geo.xb)
+                .u(s.ho.div_ceil(TILE_R))
+                .u(nc)
+                .u(n0)
+                .u(has_bias)
+                .u(o.activation.code() as usize),
+            _ => Params::new()
+                .u(s.cin)
+                .u(s.cin / o.groups)
+                .u(s.cout)
+                .u(cout_g)
+                .u(s.ho)
+                .u(s.wo)
+                .u(geo.hp)
+                .u(wp)
+                .u(s.kh)
+                .u(s.kw)
+                .u(o.stride.0)
+                .u(o.stride.1)
+                .u(ncob)
+                .u(nblk)
+                .u(geo.xb)
+                .u(nc)
+                .u(n0)
+                .u(has_bias)
+                .u(o.activation.code() as usize),
+        };
+        b.dispatch_bindings(
+            &conv,
+            params.bytes(),
+            &[
+                Binding::Texture(&padded.sampled),
+                Binding::Tensor(&uniform),
+                Binding::Tensor(bias_t),
+                Binding::Tensor(out),
+            ],
+            Grid::linear(work_groups(nc, geo.items, nblk)),
+        )?;
+        n0 += nc;
+    }
+    Ok(true)
+}
+
 /// CPU reference.
 pub mod cpu {
     use super::{Conv2dOptions, PadMode};
@@ -944,7 +1148,16 @@ mod tests {
 
     /// Runs every case through `path` in one batch and compares with the CPU reference.
     fn run(cases: &[Case], path: ConvPath, limit: Option<u64>, seed: u64) {
-        let ctx = test_ctx();
+        run_on(&test_ctx(), cases, path, limit, seed);
+    }
+
+    fn run_on(
+        ctx: &stylos_gpu::GpuContext,
+        cases: &[Case],
+        path: ConvPath,
+        limit: Option<u64>,
+        seed: u64,
+    ) {
         let mut r = rng(seed);
         let mut batch = Batch::new(&ctx);
         let mut pending = Vec::new();
@@ -1058,6 +1271,28 @@ mod tests {
                 Conv2dOptions::new(1, 4).with_mode(r),
             ),
             case([1, 6, 10, 37], 7, (3, 3), true, Conv2dOptions::new(2, 1)),
+            // Stride 2 with whole subgroups per channel block (the texture kernel on CPU adapters):
+            // reflect padding, and TF "SAME" bottom/right padding with a partial second block.
+            case(
+                [2, 8, 40, 70],
+                16,
+                (3, 3),
+                true,
+                Conv2dOptions::new(2, 1)
+                    .with_mode(r)
+                    .with_activation(Activation::Relu),
+            ),
+            case(
+                [1, 5, 33, 47],
+                24,
+                (3, 3),
+                true,
+                Conv2dOptions {
+                    stride: (2, 2),
+                    padding: Padding::new(0, 1, 0, 1),
+                    ..z
+                },
+            ),
             case(
                 [1, 3, 40, 50],
                 32,
@@ -1183,13 +1418,51 @@ mod tests {
     #[test]
     fn conv3x3_tiled_matches_the_cpu_reference() {
         run(&conv3x3_cases(), ConvPath::Auto, None, 1);
+        run(&conv3x3_cases(), ConvPath::Buffers, None, 8);
         run(&conv3x3_cases(), ConvPath::Portable, None, 6);
     }
 
     #[test]
     fn conv_blocked_and_per_channel_match_the_cpu_reference() {
         run(&other_cases(), ConvPath::Auto, None, 2);
+        run(&other_cases(), ConvPath::Buffers, None, 9);
         run(&other_cases(), ConvPath::Portable, None, 5);
+    }
+
+    #[test]
+    fn cpu_adapters_take_the_texture_kernels() {
+        // The shapes of the style networks' convs: on a CPU adapter with subgroups of 8 or more
+        // lanes they must run on the texture kernels (the others are checked by the tests above).
+        let ctx = test_ctx();
+        let caps = &ctx.caps;
+        let cpu = ctx.adapter_info.device_type == wgpu::DeviceType::Cpu;
+        if !(cpu && caps.subgroups && caps.subgroup_min_size >= 8 && caps.timestamps) {
+            eprintln!("not a CPU adapter with subgroups and timestamps: no texture kernels here");
+            return;
+        }
+        let r = Conv2dOptions::new(1, 4).with_mode(PadMode::Reflect);
+        let cases = [
+            case([1, 16, 40, 64], 24, (3, 3), true, Conv2dOptions::new(1, 1)),
+            case([2, 8, 40, 70], 16, (3, 3), true, Conv2dOptions::new(2, 1)),
+            case([1, 3, 40, 50], 32, (9, 9), true, r),
+            case([1, 8, 24, 70], 3, (9, 9), false, r),
+        ];
+        ctx.set_profiling(true);
+        run_on(&ctx, &cases, ConvPath::Auto, None, 10);
+        let labels: Vec<String> = ctx.take_timings().into_iter().map(|t| t.label).collect();
+        ctx.set_profiling(false);
+        for entry in [
+            "conv3x3_texture",
+            "conv_s2_texture",
+            "conv_row9_m8_texture",
+            "conv_row9_m4_texture",
+            "pad_texture",
+        ] {
+            assert!(
+                labels.iter().any(|l| l.contains(entry)),
+                "{entry} did not run: {labels:?}"
+            );
+        }
     }
 
     #[test]

@@ -1,4 +1,5 @@
-//! The generated conv kernels (`conv2d_row9*.wgsl`, `conv2d_3x3_subgroup.wgsl`) are what their
+//! The generated conv kernels (`conv2d_row9*.wgsl`, `conv2d_3x3_subgroup.wgsl`, the `*_texture.wgsl`
+//! kernels) are what their
 //! generators in `tools/` write, so an edit to a generator or to `conv2d_3x3.wgsl` cannot leave a
 //! stale copy behind. Needs `python3` (skipped with a line without it).
 use std::process::Command;
@@ -10,7 +11,12 @@ fn generated_kernels_are_up_to_date() {
         return;
     }
     let tools = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tools");
-    for script in ["gen_conv_wide_row.py", "gen_conv3x3_subgroup.py"] {
+    // In order: the texture kernels are made from the subgroup ones.
+    for script in [
+        "gen_conv_wide_row.py",
+        "gen_conv3x3_subgroup.py",
+        "gen_conv_texture.py",
+    ] {
         let out = Command::new("python3")
             .arg(format!("{tools}/{script}"))
             .arg("--check")

@@ -1,0 +1,252 @@
+#!/usr/bin/env python3
+"""Writes the texture variants of the subgroup conv kernels: shaders/nn/conv2d_3x3_texture.wgsl from
+conv2d_3x3_subgroup.wgsl, conv2d_row9_texture.wgsl from conv2d_row9_subgroup.wgsl, and the stride-2 3x3
+kernel conv2d_s2_texture.wgsl (written here whole).
+
+The same arithmetic, two different loads. The padded input is read from a 3-D rgba32float texture
+(texel (x4, y, plane) holds padded columns 4·x4 .. 4·x4 + 3, written by conv2d_pad_texture.wgsl) and the
+packed weights from a uniform block of 64 KiB. On CPU drivers every storage-buffer load runs one lane at a
+time, while texel fetches and uniform loads are vector gathers: on lavapipe a vec4 storage load costs about
+seven texel fetches, a scalar one about ten uniform loads. Run from the repository root after regenerating
+the subgroup kernels: python3 tools/gen_conv_texture.py (--check: exit 1 if the committed files differ).
+"""
+import re
+import sys
+from pathlib import Path
+
+NN = Path(__file__).resolve().parent.parent / "shaders" / "nn"
+
+NOTE = [
+    "// Texture variant (generated from the subgroup kernel by tools/gen_conv_texture.py; edit those): the",
+    "// padded input comes from a 3-D rgba32float texture (texel (x4, y, plane) = padded columns 4·x4..4·x4+3,",
+    "// see conv2d_pad_texture.wgsl) and the packed weights from a 64 KiB uniform block, because CPU drivers",
+    "// gather texels and uniforms but load storage buffers one lane at a time.",
+]
+
+WEIGHTS = "@group(0) @binding(2) var<uniform> wf: array<vec4f, 4096>;"
+
+
+def common(src: str, input_decl: str) -> str:
+    lines = src.split("\n")
+    n = next(i for i, line in enumerate(lines) if not line.startswith("//"))
+    out = "\n".join(lines[:n] + NOTE + lines[n:])
+    assert input_decl in out, input_decl
+    out = out.replace(input_decl, "@group(0) @binding(1) var xt: texture_3d<f32>;")
+    decl = "@group(0) @binding(2) var<storage, read> wf: array<f32>;"
+    assert decl in out
+    out = out.replace(decl, WEIGHTS)
+    out, count = re.subn(r"wf\[wl \+ (\d+)u\]", lambda m: f"wf[(wl + {m.group(1)}u) >> 2u][(wl + {m.group(1)}u) & 3u]", out)
+    assert count > 0
+    assert "wf[wl" not in out
+    return out
+
+
+def tiled3x3() -> str:
+    out = common((NN / "conv2d_3x3_subgroup.wgsl").read_text(), "@group(0) @binding(1) var<storage, read> xp: array<vec4f>;")
+    out = out.replace("fn conv3x3_subgroup(", "fn conv3x3_texture(")
+    for old, new in [
+        ("    let plane = p.hp * p.wp4;\n", ""),
+        ("    var xi = (n * p.cin * p.hp + oy0) * p.wp4 + xq;\n", "    var layer = i32(n * p.cin);\n    let ty = i32(oy0);\n    let tx = i32(xq);\n"),
+        ("        xi += plane;\n", "        layer += 1;\n"),
+    ]:
+        assert old in out, old
+        out = out.replace(old, new)
+
+    out, count = re.subn(r"xp\[xi \+ (?:(\d+)u \* p\.wp4 \+ )?(\d+)u\]", texel, out)
+    assert count == 12, count
+    assert "xp[" not in out and "xi" not in out
+    return accumulator_major(out)
+
+
+def accumulator_major(src: str) -> str:
+    """Reorders the nine tap blocks of the inner loop so that each accumulator receives its nine taps'
+    multiply-adds one after another: with 128 accumulators nothing stays in registers, and this order
+    lets the compiler load and store each one once per input channel instead of once per tap."""
+    blocks = list(re.finditer(r"\n        \{\n(.*?)\n        \}", src, re.S))
+    assert len(blocks) == 9, len(blocks)
+    lets, fmas = [], {}
+    for t, b in enumerate(blocks):
+        body = b.group(1)
+        body = re.sub(r"\b(w\d|v\d_\d)\b", lambda m: f"{m.group(1)}_t{t}", body)
+        for line in body.split("\n"):
+            line = line.strip()
+            if line.startswith("let "):
+                lets.append(line)
+            else:
+                acc = re.match(r"(a\d_\d_\d) = fma\(", line)
+                assert acc, line
+                fmas.setdefault(acc.group(1), []).append(line)
+    body = "\n".join("        " + x for x in lets + [f for acc in fmas.values() for f in acc])
+    return src[: blocks[0].start()] + "\n" + body + src[blocks[-1].end():]
+
+
+def texel(m: re.Match) -> str:
+    r = int(m.group(1) or 0)
+    c = int(m.group(2))
+    return f"textureLoad(xt, vec3i(tx + {c}, ty + {r}, layer), 0)"
+
+
+def row9() -> str:
+    out = common((NN / "conv2d_row9_subgroup.wgsl").read_text(), "@group(0) @binding(1) var<storage, read> xp: array<f32>;")
+    out = out.replace("_subgroup(", "_texture(")
+    old_plane = "        let plane = (n * p.cin + g * p.cin_g + ci) * p.hp;\n"
+    count = out.count(old_plane)
+    assert count == 2, count
+    out = out.replace(old_plane, "        let layer = i32(n * p.cin + g * p.cin_g + ci);\n")
+    old_xi = "            let xi = (plane + oy + ky) * p.wp + x0;\n"
+    assert out.count(old_xi) == 2
+
+    # The scalar window loads r0 .. r{win-1} become texel fetches of four values each (x0 is a multiple
+    # of 4 in both entry points).
+    def window(block: str) -> str:
+        idx = [int(k) for k in re.findall(r"let r(\d+) = xp\[xi \+ \d+u\];", block)]
+        assert idx == list(range(len(idx))) and len(idx) % 4 == 0, idx
+        texels = [
+            f"            let t{j} = textureLoad(xt, vec3i(i32(x0 / 4u) + {j}, i32(oy + ky), layer), 0);"
+            for j in range(len(idx) // 4)
+        ]
+        values = [f"            let r{k} = t{k // 4}.{'xyzw'[k % 4]};" for k in idx]
+        first = re.search(r"            let r0 = xp\[xi \+ 0u\];\n", block)
+        last = re.search(rf"            let r{idx[-1]} = xp\[xi \+ {idx[-1]}u\];\n", block)
+        assert first and last
+        return block[: first.start()] + "\n".join(texels + values) + "\n" + block[last.end():]
+
+    parts = out.split(old_xi)
+    out = parts[0] + "".join(window(part) for part in parts[1:])
+    assert "xp[" not in out and "xi" not in out, "leftover storage loads"
+    return re.sub(r"(\n            let w0_0 = .*?)(\n            wi \+= )", lambda m: group_by_accumulator(m.group(1)) + m.group(2), out, flags=re.S)
+
+
+def group_by_accumulator(region: str) -> str:
+    """The `let`s of a loop body first, then its multiply-adds grouped by accumulator (see
+    accumulator_major)."""
+    lets, fmas = [], {}
+    for line in region.strip("\n").split("\n"):
+        acc = re.match(r" *(a\d+_\d+) = fma\(", line)
+        if acc:
+            fmas.setdefault(acc.group(1), []).append(line)
+        else:
+            assert line.strip().startswith("let "), line
+            lets.append(line)
+    return "\n" + "\n".join(lets + [f for acc in fmas.values() for f in acc])
+
+
+STRIDE2_HEADER = """// stylos-nn: 3x3 convolution, stride 2, groups 1, on a padded input in a 3-D rgba32float texture (texel
+// (x4, y, plane) = padded columns 4·x4..4·x4+3, see conv2d_pad_texture.wgsl), weights in a 64 KiB uniform
+// block. Each invocation computes 16 output channels x 8 pixels of one row: per (input channel, kernel row)
+// it fetches the 20 input columns 2·x0 .. 2·x0 + 19 as five texels, and the 48 weights of that kernel row
+// are loaded once per subgroup, one distinct value per lane, and shared with subgroupBroadcast. For CPU
+// adapters with subgroups of at least 8 lanes that share one channel block (conv_work gives each block
+// whole subgroups). Generated by tools/gen_conv_texture.py; edit that instead.
+struct Params {
+    cin: u32, cin_g: u32, cout: u32, cout_g: u32,
+    ho: u32, wo: u32, hp: u32, wp: u32,
+    kh: u32, kw: u32, sy: u32, sx: u32,
+    ncob: u32, nblk: u32, xb: u32, n_img: u32,
+    n0: u32, has_bias: u32, act: u32, _p0: u32,
+}
+@group(0) @binding(0) var<uniform> p: Params;
+// The activation as a pipeline constant: on lavapipe a switch on a uniform value runs every case.
+override ACT: u32 = 0u;
+@group(0) @binding(1) var xt: texture_3d<f32>;
+// [ncob][cin][9][16]
+@group(0) @binding(2) var<uniform> wf: array<vec4f, 4096>;
+@group(0) @binding(3) var<storage, read> bias: array<f32>;
+@group(0) @binding(4) var<storage, read_write> out: array<f32>;
+
+const WG: u32 = 64u;
+
+fn store4(base: u32, x0: u32, v: vec4f, b: f32) {
+    for (var j = 0u; j < 4u; j++) {
+        if (x0 + j < p.wo) {
+            out[base + x0 + j] = activate(v[j] + b, ACT);
+        }
+    }
+}
+"""
+
+
+def stride2() -> str:
+    m = 16
+    lines = [
+        "@compute @workgroup_size(64)",
+        "fn conv_s2_texture(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u, "
+        "@builtin(local_invocation_index) li: u32, @builtin(subgroup_invocation_id) lane: u32) {",
+        "    let wk = conv_work(wg.x + wg.y * nwg.x, li, WG, p.ho * p.xb, p.nblk, p.n_img);",
+        "    let n = wk.n;",
+        "    let cob = wk.blk;",
+        "    let oy = wk.item / p.xb;",
+        "    let x0 = (wk.item % p.xb) * 8u;",
+        "    let tx = i32(x0 / 2u);",
+    ]
+    for c in range(m):
+        for j in range(2):
+            lines.append(f"    var a{c}_{j} = vec4f(0.0);")
+    lines += [
+        f"    var wi = cob * p.cin * 9u * {m}u + lane % 8u;",
+        "    for (var ci = 0u; ci < p.cin; ci++) {",
+        "        let layer = i32(n * p.cin + ci);",
+        "        for (var ky = 0u; ky < 3u; ky++) {",
+        "            let ty = i32(oy * 2u + ky);",
+    ]
+    for t in range(5):
+        lines.append(f"            let t{t} = textureLoad(xt, vec3i(tx + {t}, ty, layer), 0);")
+    for k in range(20):
+        lines.append(f"            let r{k} = t{k // 4}.{'xyzw'[k % 4]};")
+    for t in range(3 * m // 8):
+        lines.append(f"            let s{t} = wf[(wi + {8 * t}u) >> 2u][(wi + {8 * t}u) & 3u];")
+    # Multiply-adds grouped by accumulator (see accumulator_major).
+    for kx in range(3):
+        lines.append(f"            let v{kx}_0 = vec4f(r{kx}, r{2 + kx}, r{4 + kx}, r{6 + kx});")
+        lines.append(f"            let v{kx}_1 = vec4f(r{8 + kx}, r{10 + kx}, r{12 + kx}, r{14 + kx});")
+        for c in range(m):
+            k = kx * m + c
+            lines.append(f"            let w{kx}_{c} = vec4f(subgroupBroadcast(s{k // 8}, {k % 8}u));")
+    for c in range(m):
+        for j in range(2):
+            for kx in range(3):
+                lines.append(f"            a{c}_{j} = fma(w{kx}_{c}, v{kx}_{j}, a{c}_{j});")
+    lines += [
+        f"            wi += {3 * m}u;",
+        "        }",
+        "    }",
+        "    if (!wk.valid) {",
+        "        return;",
+        "    }",
+        "    let hw = p.ho * p.wo;",
+    ]
+    for c in range(m):
+        lines += [
+            f"    if (cob * {m}u + {c}u < p.cout) {{",
+            f"        let co = cob * {m}u + {c}u;",
+            "        let b = select(0.0, bias[co], p.has_bias != 0u);",
+            "        let base = ((p.n0 + n) * p.cout + co) * hw + oy * p.wo;",
+            f"        store4(base, x0, a{c}_0, b);",
+            f"        store4(base, x0 + 4u, a{c}_1, b);",
+            "    }",
+        ]
+    lines.append("}")
+    return STRIDE2_HEADER + "\n" + "\n".join(lines) + "\n\n//!include nn/common/activation.wgsl\n//!include nn/common/conv_work.wgsl\n"
+
+
+def main() -> None:
+    targets = {
+        "conv2d_3x3_texture.wgsl": tiled3x3(),
+        "conv2d_row9_texture.wgsl": row9(),
+        "conv2d_s2_texture.wgsl": stride2(),
+    }
+    stale = False
+    for name, text in targets.items():
+        path = NN / name
+        if "--check" in sys.argv[1:]:
+            if not path.exists() or path.read_text() != text:
+                print(f"{path} is stale: run python3 tools/gen_conv_texture.py")
+                stale = True
+        else:
+            path.write_text(text)
+    if stale:
+        sys.exit(1)
+
+
+if __name__ == "__main__":
+    main()
