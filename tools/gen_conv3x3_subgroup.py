@@ -10,6 +10,8 @@ import re
 import sys
 from pathlib import Path
 
+from wgsl_order import accumulator_major
+
 
 def main() -> None:
     nn = Path(__file__).resolve().parent.parent / "shaders" / "nn"
@@ -45,6 +47,7 @@ def main() -> None:
     out, count = re.subn(r"( +)let (w\d) = wp\[wi \+ (\d+)u\];", broadcast, out)
     assert count == 18, count
     assert "wp[" not in out
+    out = accumulator_major(out)
     target = nn / "conv2d_3x3_subgroup.wgsl"
     if "--check" in sys.argv[1:]:
         if not target.exists() or target.read_text() != out:

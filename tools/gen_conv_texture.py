@@ -14,6 +14,8 @@ import re
 import sys
 from pathlib import Path
 
+from wgsl_order import group_by_accumulator
+
 NN = Path(__file__).resolve().parent.parent / "shaders" / "nn"
 
 NOTE = [
@@ -44,7 +46,12 @@ def common(src: str, input_decl: str) -> str:
 def tiled3x3() -> str:
     out = common((NN / "conv2d_3x3_subgroup.wgsl").read_text(), "@group(0) @binding(1) var<storage, read> xp: array<vec4f>;")
     out = out.replace("fn conv3x3_subgroup(", "fn conv3x3_texture(")
+    # Weights bound a window of channel blocks at a time (blocks cob0 ..): the block indexes the
+    # window's weights and, offset by cob0, the output channels.
     for old, new in [
+        ("    act: u32, _p0: u32, _p1: u32, _p2: u32,", "    act: u32, cob0: u32, _p1: u32, _p2: u32,"),
+        ("    let cob = wk.blk;\n", "    let cob = wk.blk + p.cob0;\n"),
+        ("    var wi = cob * p.cin * 9u * 2u;", "    var wi = wk.blk * p.cin * 9u * 2u;"),
         ("    let plane = p.hp * p.wp4;\n", ""),
         ("    var xi = (n * p.cin * p.hp + oy0) * p.wp4 + xq;\n", "    var layer = i32(n * p.cin);\n    let ty = i32(oy0);\n    let tx = i32(xq);\n"),
         ("        xi += plane;\n", "        layer += 1;\n"),
@@ -55,29 +62,7 @@ def tiled3x3() -> str:
     out, count = re.subn(r"xp\[xi \+ (?:(\d+)u \* p\.wp4 \+ )?(\d+)u\]", texel, out)
     assert count == 12, count
     assert "xp[" not in out and "xi" not in out
-    return accumulator_major(out)
-
-
-def accumulator_major(src: str) -> str:
-    """Reorders the nine tap blocks of the inner loop so that each accumulator receives its nine taps'
-    multiply-adds one after another: with 128 accumulators nothing stays in registers, and this order
-    lets the compiler load and store each one once per input channel instead of once per tap."""
-    blocks = list(re.finditer(r"\n        \{\n(.*?)\n        \}", src, re.S))
-    assert len(blocks) == 9, len(blocks)
-    lets, fmas = [], {}
-    for t, b in enumerate(blocks):
-        body = b.group(1)
-        body = re.sub(r"\b(w\d|v\d_\d)\b", lambda m: f"{m.group(1)}_t{t}", body)
-        for line in body.split("\n"):
-            line = line.strip()
-            if line.startswith("let "):
-                lets.append(line)
-            else:
-                acc = re.match(r"(a\d_\d_\d) = fma\(", line)
-                assert acc, line
-                fmas.setdefault(acc.group(1), []).append(line)
-    body = "\n".join("        " + x for x in lets + [f for acc in fmas.values() for f in acc])
-    return src[: blocks[0].start()] + "\n" + body + src[blocks[-1].end():]
+    return out
 
 
 def texel(m: re.Match) -> str:
@@ -117,20 +102,6 @@ def row9() -> str:
     return re.sub(r"(\n            let w0_0 = .*?)(\n            wi \+= )", lambda m: group_by_accumulator(m.group(1)) + m.group(2), out, flags=re.S)
 
 
-def group_by_accumulator(region: str) -> str:
-    """The `let`s of a loop body first, then its multiply-adds grouped by accumulator (see
-    accumulator_major)."""
-    lets, fmas = [], {}
-    for line in region.strip("\n").split("\n"):
-        acc = re.match(r" *(a\d+_\d+) = fma\(", line)
-        if acc:
-            fmas.setdefault(acc.group(1), []).append(line)
-        else:
-            assert line.strip().startswith("let "), line
-            lets.append(line)
-    return "\n" + "\n".join(lets + [f for acc in fmas.values() for f in acc])
-
-
 STRIDE2_HEADER = """// stylos-nn: 3x3 convolution, stride 2, groups 1, on a padded input in a 3-D rgba32float texture (texel
 // (x4, y, plane) = padded columns 4·x4..4·x4+3, see conv2d_pad_texture.wgsl), weights in a 64 KiB uniform
 // block. Each invocation computes 16 output channels x 8 pixels of one row: per (input channel, kernel row)
@@ -143,13 +114,13 @@ struct Params {
     ho: u32, wo: u32, hp: u32, wp: u32,
     kh: u32, kw: u32, sy: u32, sx: u32,
     ncob: u32, nblk: u32, xb: u32, n_img: u32,
-    n0: u32, has_bias: u32, act: u32, _p0: u32,
+    n0: u32, has_bias: u32, act: u32, cob0: u32,
 }
 @group(0) @binding(0) var<uniform> p: Params;
 // The activation as a pipeline constant: on lavapipe a switch on a uniform value runs every case.
 override ACT: u32 = 0u;
 @group(0) @binding(1) var xt: texture_3d<f32>;
-// [ncob][cin][9][16]
+// [blocks][cin][9][16] for the window of channel blocks cob0 .. cob0 + nblk
 @group(0) @binding(2) var<uniform> wf: array<vec4f, 4096>;
 @group(0) @binding(3) var<storage, read> bias: array<f32>;
 @group(0) @binding(4) var<storage, read_write> out: array<f32>;
@@ -174,7 +145,7 @@ def stride2() -> str:
         "@builtin(local_invocation_index) li: u32, @builtin(subgroup_invocation_id) lane: u32) {",
         "    let wk = conv_work(wg.x + wg.y * nwg.x, li, WG, p.ho * p.xb, p.nblk, p.n_img);",
         "    let n = wk.n;",
-        "    let cob = wk.blk;",
+        "    let cob = wk.blk + p.cob0;",
         "    let oy = wk.item / p.xb;",
         "    let x0 = (wk.item % p.xb) * 8u;",
         "    let tx = i32(x0 / 2u);",
@@ -183,7 +154,7 @@ def stride2() -> str:
         for j in range(2):
             lines.append(f"    var a{c}_{j} = vec4f(0.0);")
     lines += [
-        f"    var wi = cob * p.cin * 9u * {m}u + lane % 8u;",
+        f"    var wi = wk.blk * p.cin * 9u * {m}u + lane % 8u;",
         "    for (var ci = 0u; ci < p.cin; ci++) {",
         "        let layer = i32(n * p.cin + ci);",
         "        for (var ky = 0u; ky < 3u; ky++) {",

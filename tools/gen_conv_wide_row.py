@@ -102,9 +102,11 @@ def entry(m: int, px: int, subgroup: bool) -> str:
         for j in range(q):
             s = 4 * j + kx
             lines.append(f"            let v{kx}_{j} = vec4f(r{s}, r{s + 1}, r{s + 2}, r{s + 3});")
-        for c in range(m):
-            w = f"w{kx}_{c // 4}.{'xyzw'[c % 4]}"
-            for j in range(q):
+    # Multiply-adds grouped by accumulator (see wgsl_order.py).
+    for c in range(m):
+        for j in range(q):
+            for kx in range(K):
+                w = f"w{kx}_{c // 4}.{'xyzw'[c % 4]}"
                 lines.append(f"            a{c}_{j} = fma(vec4f({w}), v{kx}_{j}, a{c}_{j});")
     lines += [
         f"            wi += {K * mv}u;",

@@ -11,7 +11,7 @@ struct Params {
     cin: u32, cout: u32, ho: u32, wo: u32,
     hp: u32, wp4: u32, ncob: u32, xb: u32,
     rows_b: u32, n_img: u32, n0: u32, has_bias: u32,
-    act: u32, _p0: u32, _p1: u32, _p2: u32,
+    act: u32, cob0: u32, _p1: u32, _p2: u32,
 }
 @group(0) @binding(0) var<uniform> p: Params;
 // The activation as a pipeline constant: on lavapipe a switch on a uniform value runs every case.
@@ -39,7 +39,7 @@ fn store4(base: u32, x0: u32, v: vec4f, b: f32) {
 fn conv3x3_texture(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u, @builtin(local_invocation_index) li: u32, @builtin(subgroup_invocation_id) lane: u32) {
     let wk = conv_work(wg.x + wg.y * nwg.x, li, WG, p.rows_b * p.xb, p.ncob, p.n_img);
     let n = wk.n;
-    let cob = wk.blk;
+    let cob = wk.blk + p.cob0;
     let it = wk.item;
     let oy0 = (it / p.xb) * R;
     let xq = (it % p.xb) * 2u;
@@ -78,7 +78,7 @@ fn conv3x3_texture(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nw
     var layer = i32(n * p.cin);
     let ty = i32(oy0);
     let tx = i32(xq);
-    var wi = cob * p.cin * 9u * 2u;
+    var wi = wk.blk * p.cin * 9u * 2u;
     for (var ci = 0u; ci < p.cin; ci++) {
         let r0_0 = textureLoad(xt, vec3i(tx + 0, ty + 0, layer), 0);
         let r0_1 = textureLoad(xt, vec3i(tx + 1, ty + 0, layer), 0);

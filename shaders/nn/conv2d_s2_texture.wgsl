@@ -10,13 +10,13 @@ struct Params {
     ho: u32, wo: u32, hp: u32, wp: u32,
     kh: u32, kw: u32, sy: u32, sx: u32,
     ncob: u32, nblk: u32, xb: u32, n_img: u32,
-    n0: u32, has_bias: u32, act: u32, _p0: u32,
+    n0: u32, has_bias: u32, act: u32, cob0: u32,
 }
 @group(0) @binding(0) var<uniform> p: Params;
 // The activation as a pipeline constant: on lavapipe a switch on a uniform value runs every case.
 override ACT: u32 = 0u;
 @group(0) @binding(1) var xt: texture_3d<f32>;
-// [ncob][cin][9][16]
+// [blocks][cin][9][16] for the window of channel blocks cob0 .. cob0 + nblk
 @group(0) @binding(2) var<uniform> wf: array<vec4f, 4096>;
 @group(0) @binding(3) var<storage, read> bias: array<f32>;
 @group(0) @binding(4) var<storage, read_write> out: array<f32>;
@@ -35,7 +35,7 @@ fn store4(base: u32, x0: u32, v: vec4f, b: f32) {
 fn conv_s2_texture(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u, @builtin(local_invocation_index) li: u32, @builtin(subgroup_invocation_id) lane: u32) {
     let wk = conv_work(wg.x + wg.y * nwg.x, li, WG, p.ho * p.xb, p.nblk, p.n_img);
     let n = wk.n;
-    let cob = wk.blk;
+    let cob = wk.blk + p.cob0;
     let oy = wk.item / p.xb;
     let x0 = (wk.item % p.xb) * 8u;
     let tx = i32(x0 / 2u);
@@ -71,7 +71,7 @@ fn conv_s2_texture(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nw
     var a14_1 = vec4f(0.0);
     var a15_0 = vec4f(0.0);
     var a15_1 = vec4f(0.0);
-    var wi = cob * p.cin * 9u * 16u + lane % 8u;
+    var wi = wk.blk * p.cin * 9u * 16u + lane % 8u;
     for (var ci = 0u; ci < p.cin; ci++) {
         let layer = i32(n * p.cin + ci);
         for (var ky = 0u; ky < 3u; ky++) {

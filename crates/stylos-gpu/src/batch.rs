@@ -9,6 +9,8 @@ use crate::{
 /// where the kernel declares one) or a texture view.
 pub enum Binding<'t> {
     Tensor(&'t Tensor),
+    /// `size` bytes of a tensor from byte `offset` (a multiple of the adapter's offset alignment).
+    TensorRange(&'t Tensor, u64, u64),
     Texture(&'t wgpu::TextureView),
 }
 
@@ -146,6 +148,13 @@ impl<'a> Batch<'a> {
             .iter()
             .map(|b| match b {
                 Binding::Tensor(t) => t.buffer().as_entire_binding(),
+                Binding::TensorRange(t, offset, size) => {
+                    wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                        buffer: t.buffer(),
+                        offset: *offset,
+                        size: wgpu::BufferSize::new(*size),
+                    })
+                }
                 Binding::Texture(v) => wgpu::BindingResource::TextureView(v),
             })
             .collect();

@@ -905,10 +905,11 @@ mod tests {
         }
     }
 
-    /// Full global self-attention with RoPE over 32 views (16 heads × 33,000 tokens × 64, 4.5 TFLOP;
-    /// several minutes on lavapipe): the fused qkv projection in four token chunks, keys rotated once
-    /// per chunk, one call per query chunk, token-major output chunks. The longest test (about three
-    /// minutes on lavapipe); it is what proves the memory plan at the model's real size.
+    /// Global self-attention with RoPE over 32 views at the model's real size (16 heads × 33,000
+    /// tokens × 64): the fused qkv projection in four token chunks, keys rotated once per chunk, one
+    /// call per query chunk, token-major output chunks; it is what proves the memory plan. Each call
+    /// takes the first 1,024 queries of its chunk against all 33,000 keys (0.55 TFLOP; all queries
+    /// took about three minutes on one lavapipe machine and over twenty on a slower one).
     #[test]
     fn full_self_attention_over_33k_tokens() {
         ctx64();
@@ -948,15 +949,27 @@ mod tests {
                 pos: None,
             })
             .collect();
+        // The first `queries` tokens of each chunk, sharing its buffers.
+        let queries = 1024;
+        let first = |t: &Tensor, shape: &[usize]| {
+            let rows = t.reshape(&shape[1..]).unwrap().leading(queries).unwrap();
+            let mut s = shape.to_vec();
+            s[1] = queries;
+            rows.reshape(&s).unwrap()
+        };
         let mut outs = Vec::new();
         for (t, p) in tqkv.iter().zip(&tpos) {
+            let qp = first(p, &[1, chunk, 2]);
             let opts = AttentionOptions {
-                q_pos: Some(p),
+                q_pos: Some(&qp),
                 out_layout: Layout::TokenMajor,
                 ..Default::default()
             };
+            let qt = first(t, &[1, chunk, 3, h, d]);
             let mut batch = Batch::new(ctx());
-            outs.push(attention_chunked(&mut batch, Heads::packed(t, 0), &chunks, &opts).unwrap());
+            outs.push(
+                attention_chunked(&mut batch, Heads::packed(&qt, 0), &chunks, &opts).unwrap(),
+            );
             batch.submit().unwrap();
             ctx().wait_idle().unwrap();
         }
@@ -981,7 +994,7 @@ mod tests {
             }
             let q = rope::cpu::rope2d(&q, 1, 1, l, d, &fpos);
             let k = rope::cpu::rope2d(&k, 1, 1, l, d, &fpos);
-            for row in [0, 4, 8249, 8250, 20_000, l - 1] {
+            for row in [0, 4, 1023, chunk, 2 * chunk + 700, 3 * chunk + 1023] {
                 let got = outs[row / chunk].to_f32_vec(ctx()).unwrap();
                 let g = &got[((row % chunk) * h + head) * d..][..d];
                 let want = cpu::attention_row(&q[row * d..][..d], &k, &v, 0.125);

@@ -755,18 +755,23 @@ fn conv_padded(
     // CPU adapters read the padded input from a texture and the weights from a uniform block where
     // both fit (see tools/gen_conv_texture.py).
     let max_3d = ctx.limits.max_texture_dimension_3d as usize;
+    let window = weight_window(ctx, kind, m * cin_g * taps, nblk);
     let texture = subgroup
         && path == ConvPath::Auto
         && (matches!(kind, Padded::Tiled3x3 | Padded::Row9) || is_stride2_3x3(kind, s, o))
-        && packed_len <= UNIFORM_WEIGHTS
+        && window.is_some()
         && geo.wp.div_ceil(4) <= max_3d
         && geo.hp <= max_3d
         && s.cin <= max_3d;
     if texture {
         chunk = chunk.min(max_3d / s.cin);
-        return conv_textured(
-            b, x, transform, weight, bias, o, s, out, kind, &geo, chunk, m,
-        );
+        let plan = TexturePlan {
+            kind,
+            chunk,
+            m,
+            window: window.unwrap_or(nblk),
+        };
+        return conv_textured(b, x, transform, weight, bias, o, s, out, &geo, &plan);
     }
 
     let packed = if kind == Padded::PerChannel {
@@ -879,6 +884,37 @@ fn conv_padded(
     Ok(true)
 }
 
+/// How many channel blocks of `block_len` packed weights one uniform binding of the texture kernels
+/// holds: all `nblk` where they fit, else the most whose bytes are a multiple of the adapter's
+/// uniform offset alignment (windows bound one after another). `None`: no window fits.
+fn weight_window(
+    ctx: &stylos_gpu::GpuContext,
+    kind: Padded,
+    block_len: usize,
+    nblk: usize,
+) -> Option<usize> {
+    if block_len * nblk <= UNIFORM_WEIGHTS {
+        return Some(nblk);
+    }
+    // The 9×9 kernels take their block from conv_work directly (and never need more than one).
+    if kind == Padded::Row9 {
+        return None;
+    }
+    let align = ctx.limits.min_uniform_buffer_offset_alignment as usize;
+    (1..=UNIFORM_WEIGHTS / block_len)
+        .rev()
+        .find(|w| (w * block_len * 4).is_multiple_of(align))
+}
+
+/// What [`conv_textured`] runs: the kernel, images per pass, channels per block and channel blocks
+/// per weight window.
+struct TexturePlan {
+    kind: Padded,
+    chunk: usize,
+    m: usize,
+    window: usize,
+}
+
 /// Whether a blocked-kernel conv is the 3×3 stride-2 case that has a texture kernel.
 fn is_stride2_3x3(kind: Padded, s: &Shape, o: &Conv2dOptions) -> bool {
     kind == Padded::Blocked && s.kh == 3 && s.kw == 3 && o.stride == (2, 2) && o.groups == 1
@@ -927,12 +963,16 @@ fn conv_textured(
     o: &Conv2dOptions,
     s: &Shape,
     out: &Tensor,
-    kind: Padded,
     geo: &Geometry,
-    chunk: usize,
-    m: usize,
+    plan: &TexturePlan,
 ) -> Result<bool> {
     let ctx = b.ctx();
+    let &TexturePlan {
+        kind,
+        chunk,
+        m,
+        window,
+    } = plan;
     let cout_g = s.cout / o.groups;
     // The texture kernels read whole texels, so rows are a whole number of them; the stride-2
     // kernel reads 20 columns from 16 per block of 8 outputs.
@@ -943,7 +983,16 @@ fn conv_textured(
     }
     .next_multiple_of(4);
     let packed = pack_weights(b, weight, o.groups, m)?;
-    let uniform = Tensor::zeros(ctx, &[UNIFORM_WEIGHTS], DType::F32)?;
+    // Every window binds a whole uniform block, so the copy has one block of slack past the end.
+    let ncob = cout_g.div_ceil(m);
+    let nblk = o.groups * ncob;
+    let block_len = m * (s.cin / o.groups) * s.kh * s.kw;
+    let uniform_len = if window >= nblk {
+        UNIFORM_WEIGHTS
+    } else {
+        nblk * block_len + UNIFORM_WEIGHTS
+    };
+    let uniform = Tensor::zeros(ctx, &[uniform_len], DType::F32)?;
     b.copy(&packed, &uniform);
     let act = act_constant(o.activation);
     let conv = match kind {
@@ -1006,55 +1055,60 @@ fn conv_textured(
             ],
             Grid::cover(total as u64, 256),
         )?;
-        let ncob = cout_g.div_ceil(m);
-        let nblk = o.groups * ncob;
-        let params = match kind {
-            Padded::Tiled3x3 => Params::new()
-                .u(s.cin)
-                .u(s.cout)
-                .u(s.ho)
-                .u(s.wo)
-                .u(geo.hp)
-                .u(wp / 4)
-                .u(ncob)
-                .u(geo.xb)
-                .u(s.ho.div_ceil(TILE_R))
-                .u(nc)
-                .u(n0)
-                .u(has_bias)
-                .u(o.activation.code() as usize),
-            _ => Params::new()
-                .u(s.cin)
-                .u(s.cin / o.groups)
-                .u(s.cout)
-                .u(cout_g)
-                .u(s.ho)
-                .u(s.wo)
-                .u(geo.hp)
-                .u(wp)
-                .u(s.kh)
-                .u(s.kw)
-                .u(o.stride.0)
-                .u(o.stride.1)
-                .u(ncob)
-                .u(nblk)
-                .u(geo.xb)
-                .u(nc)
-                .u(n0)
-                .u(has_bias)
-                .u(o.activation.code() as usize),
-        };
-        b.dispatch_bindings(
-            &conv,
-            params.bytes(),
-            &[
-                Binding::Texture(&padded.sampled),
-                Binding::Tensor(&uniform),
-                Binding::Tensor(bias_t),
-                Binding::Tensor(out),
-            ],
-            Grid::linear(work_groups(nc, geo.items, nblk)),
-        )?;
+        // One dispatch per window of channel blocks cob0 .. cob0 + blocks.
+        for cob0 in (0..nblk).step_by(window) {
+            let blocks = window.min(nblk - cob0);
+            let params = match kind {
+                Padded::Tiled3x3 => Params::new()
+                    .u(s.cin)
+                    .u(s.cout)
+                    .u(s.ho)
+                    .u(s.wo)
+                    .u(geo.hp)
+                    .u(wp / 4)
+                    .u(blocks)
+                    .u(geo.xb)
+                    .u(s.ho.div_ceil(TILE_R))
+                    .u(nc)
+                    .u(n0)
+                    .u(has_bias)
+                    .u(o.activation.code() as usize)
+                    .u(cob0),
+                _ => Params::new()
+                    .u(s.cin)
+                    .u(s.cin / o.groups)
+                    .u(s.cout)
+                    .u(cout_g)
+                    .u(s.ho)
+                    .u(s.wo)
+                    .u(geo.hp)
+                    .u(wp)
+                    .u(s.kh)
+                    .u(s.kw)
+                    .u(o.stride.0)
+                    .u(o.stride.1)
+                    .u(ncob)
+                    .u(blocks)
+                    .u(geo.xb)
+                    .u(nc)
+                    .u(n0)
+                    .u(has_bias)
+                    .u(o.activation.code() as usize)
+                    .u(cob0),
+            };
+            let offset = (cob0 * block_len * 4) as u64;
+            b.dispatch_bindings(
+                &conv,
+                params.bytes(),
+                &[
+                    Binding::Texture(&padded.sampled),
+                    Binding::TensorRange(&uniform, offset, (UNIFORM_WEIGHTS * 4) as u64),
+                    Binding::Tensor(bias_t),
+                    Binding::Tensor(out),
+                ],
+                Grid::linear(work_groups(nc, geo.items, blocks)),
+            )?;
+        }
         n0 += nc;
     }
     Ok(true)
@@ -1159,15 +1213,15 @@ mod tests {
         seed: u64,
     ) {
         let mut r = rng(seed);
-        let mut batch = Batch::new(&ctx);
+        let mut batch = Batch::new(ctx);
         let mut pending = Vec::new();
         for c in cases {
             let xv = random_vec(&mut r, c.x.iter().product(), 1.0);
             let wv = random_vec(&mut r, c.w.iter().product(), 0.5);
             let bv = random_vec(&mut r, c.w[0], 1.0);
-            let xt = Tensor::from_f32(&ctx, &c.x, &xv).unwrap();
-            let wt = Tensor::from_f32(&ctx, &c.w, &wv).unwrap();
-            let bt = Tensor::from_f32(&ctx, &[c.w[0]], &bv).unwrap();
+            let xt = Tensor::from_f32(ctx, &c.x, &xv).unwrap();
+            let wt = Tensor::from_f32(ctx, &c.w, &wv).unwrap();
+            let bt = Tensor::from_f32(ctx, &[c.w[0]], &bv).unwrap();
             let bias = c.bias.then_some(&bt);
             let lim = limit.unwrap_or(ctx.max_binding_bytes());
             let y = conv2d_impl(&mut batch, &xt, &wt, bias, &c.o, path, lim).unwrap();
@@ -1214,6 +1268,9 @@ mod tests {
             case([1, 16, 24, 19], 16, (3, 3), true, r),
             // Enough work items for whole subgroups per channel block (the subgroup variant).
             case([2, 16, 40, 64], 24, (3, 3), true, r),
+            // More packed weights than one uniform block: the texture kernel binds windows of
+            // three channel blocks (3, 3, 2).
+            case([1, 64, 16, 32], 64, (3, 3), true, r),
             // Fewer items than a workgroup: one workgroup takes several channel blocks.
             case([2, 5, 3, 5], 40, (3, 3), true, z),
         ]
@@ -1281,6 +1338,14 @@ mod tests {
                 Conv2dOptions::new(2, 1)
                     .with_mode(r)
                     .with_activation(Activation::Relu),
+            ),
+            // Windows of two 16-channel blocks of weights (2, 1).
+            case(
+                [1, 48, 32, 64],
+                48,
+                (3, 3),
+                true,
+                Conv2dOptions::new(2, 1).with_mode(r),
             ),
             case(
                 [1, 5, 33, 47],
