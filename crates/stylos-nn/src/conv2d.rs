@@ -408,7 +408,15 @@ fn conv_general(
 }
 
 /// Packs `weight` into blocks of `m` output channels per group, `[groups][ncob][cin_g][taps][m]`.
-fn pack_weights(b: &mut Batch, weight: &Tensor, groups: usize, m: usize) -> Result<Tensor> {
+/// Packs `weight` for kernels of `m` channels per block into a tensor of at least `min_len` floats
+/// (zeros past the packed weights).
+fn pack_weights(
+    b: &mut Batch,
+    weight: &Tensor,
+    groups: usize,
+    m: usize,
+    min_len: usize,
+) -> Result<Tensor> {
     let &[cout, cin_g, kh, kw] = weight.shape() else {
         return Err(GpuError::Shape(format!(
             "conv2d weights must be 4-D, got {:?}",
@@ -425,7 +433,7 @@ fn pack_weights(b: &mut Batch, weight: &Tensor, groups: usize, m: usize) -> Resu
         co_stride: cin_g * taps,
         ci_stride: taps,
     };
-    pack_strided(b, weight, &layout, m)
+    pack_strided(b, weight, &layout, m, min_len)
 }
 
 /// Where the weight of (group, channel within the group, input channel, tap) lies in the source.
@@ -446,10 +454,11 @@ pub(crate) fn pack_strided(
     weight: &Tensor,
     l: &PackLayout,
     m: usize,
+    min_len: usize,
 ) -> Result<Tensor> {
     let ncob = l.cout_g.div_ceil(m);
     let len = l.groups * ncob * m * l.cin_g * l.taps;
-    let packed = Tensor::zeros(b.ctx(), &[len], DType::F32)?;
+    let packed = Tensor::zeros(b.ctx(), &[len.max(min_len)], DType::F32)?;
     let k = b.ctx().kernel("nn/conv2d_pack.wgsl", "pack", &[])?;
     let params = Params::new()
         .u(l.cout_g)
@@ -504,7 +513,7 @@ fn conv_pointwise(
     {
         return Ok(false);
     }
-    let packed = pack_weights(b, weight, o.groups, POINTWISE_M)?;
+    let packed = pack_weights(b, weight, o.groups, POINTWISE_M, 0)?;
     let k = b
         .ctx()
         .kernel("nn/conv2d_1x1.wgsl", "conv1x1", &act_constant(o.activation))?;
@@ -546,88 +555,108 @@ pub(crate) fn pad_images(
     pad: Padding,
     mode: PadMode,
 ) -> Result<()> {
-    let (&[_, c, h, w], &[_, _, hp, wp]) = (x.shape(), dst.shape()) else {
+    let (&[_, c, hs, ws], &[_, _, hp, wp]) = (x.shape(), dst.shape()) else {
         return Err(GpuError::Shape(format!(
             "padding needs NCHW tensors, got {:?} and {:?}",
             x.shape(),
             dst.shape()
         )));
     };
+    let up = transform.map_or(1, |t| t.up());
+    let pass = PadPass {
+        c,
+        h: hs * up,
+        w: ws * up,
+        hp,
+        wp,
+        n0,
+        count,
+        pad,
+        mode,
+    };
     if let Some(t) = transform {
-        return pad_transformed(b, x, t, dst, n0, count, pad, mode);
+        return pad_transformed(b, x, t, Binding::Tensor(dst), &pass);
     }
-    // One invocation per 8 elements of a padded row.
-    let total = count * c * hp * wp.div_ceil(8);
     let k = b.ctx().kernel("nn/conv2d_pad.wgsl", "pad", &[])?;
-    let params = Params::new()
-        .u(c)
-        .u(h)
-        .u(w)
-        .u(hp)
-        .u(wp)
-        .u(pad.top)
-        .u(pad.left)
-        .u(h + pad.top + pad.bottom)
-        .u(w + pad.left + pad.right)
-        .u((mode == PadMode::Reflect) as usize)
-        .u(n0)
-        .u(total);
     b.dispatch(
         &k,
-        params.bytes(),
+        pass.params().bytes(),
         &[x, dst],
-        Grid::cover(total as u64, 256),
+        Grid::cover(pass.invocations() as u64, 256),
     )
 }
 
-/// [`pad_images`] writing `T(x)` (see [`InputTransform`]) into the padded buffer.
-#[allow(clippy::too_many_arguments)]
-fn pad_transformed(
-    b: &mut Batch,
-    x: &Tensor,
-    t: &InputTransform,
-    dst: &Tensor,
+/// One padding pass: images `n0 .. n0 + count` of `c` channels, `h × w` after any upsampling, into
+/// planes of `hp × wp` with `pad` on the sides.
+struct PadPass {
+    c: usize,
+    h: usize,
+    w: usize,
+    hp: usize,
+    wp: usize,
     n0: usize,
     count: usize,
     pad: Padding,
     mode: PadMode,
+}
+
+impl PadPass {
+    /// One invocation per 8 elements of a padded row.
+    fn invocations(&self) -> usize {
+        self.count * self.c * self.hp * self.wp.div_ceil(8)
+    }
+
+    /// The parameter words every padding kernel starts with.
+    fn params(&self) -> Params {
+        let p = self.pad;
+        Params::new()
+            .u(self.c)
+            .u(self.h)
+            .u(self.w)
+            .u(self.hp)
+            .u(self.wp)
+            .u(p.top)
+            .u(p.left)
+            .u(self.h + p.top + p.bottom)
+            .u(self.w + p.left + p.right)
+            .u((self.mode == PadMode::Reflect) as usize)
+            .u(self.n0)
+            .u(self.invocations())
+    }
+}
+
+/// [`pad_images`] writing `T(x)` (see [`InputTransform`]) into `dst`: a padded buffer, or the
+/// padded texture of the CPU-adapter kernels (`conv2d_pad_texture.wgsl`).
+fn pad_transformed(
+    b: &mut Batch,
+    x: &Tensor,
+    t: &InputTransform,
+    dst: Binding,
+    pass: &PadPass,
 ) -> Result<()> {
-    let (&[_, c, hs, ws], &[_, _, hp, wp]) = (x.shape(), dst.shape()) else {
-        return Err(GpuError::Shape("padding needs NCHW tensors".into()));
-    };
-    let up = t.up();
-    let (h, w) = (hs * up, ws * up);
     let flags = t.affine.flags(x)?;
-    let total = count * c * hp * wp.div_ceil(8);
-    let k = b.ctx().kernel(
-        "nn/conv2d_pad_transform.wgsl",
-        "pad_transform",
-        &[("ACT", t.affine.act.code() as f64)],
-    )?;
-    let params = Params::new()
-        .u(c)
-        .u(h)
-        .u(w)
-        .u(hp)
-        .u(wp)
-        .u(pad.top)
-        .u(pad.left)
-        .u(h + pad.top + pad.bottom)
-        .u(w + pad.left + pad.right)
-        .u((mode == PadMode::Reflect) as usize)
-        .u(n0)
-        .u(total)
-        .u(up.trailing_zeros() as usize)
+    let act = [("ACT", t.affine.act.code() as f64)];
+    let k = match dst {
+        Binding::Texture(_) => b
+            .ctx()
+            .kernel("nn/conv2d_pad_texture.wgsl", "pad_texture", &act)?,
+        _ => b
+            .ctx()
+            .kernel("nn/conv2d_pad_transform.wgsl", "pad_transform", &act)?,
+    };
+    let params = pass
+        .params()
+        .u(t.up().trailing_zeros() as usize)
         .u(flags as usize)
         .u(t.affine.act.code() as usize)
         .f(t.affine.eps);
     let placeholder = b.ctx().placeholder();
-    let [m, v, s, sh, r] = t.affine.bindings(&placeholder);
-    b.dispatch(
+    let [m, v, s, sh, r] = t.affine.bindings(&placeholder).map(Binding::Tensor);
+    b.dispatch_bindings(
         &k,
         params.bytes(),
-        &[x, m, v, s, sh, dst, r],
-        Grid::cover(total as u64, 256),
+        &[Binding::Tensor(x), m, v, s, sh, dst, r],
+        Grid::cover(pass.invocations() as u64, 256),
     )
 }
 
@@ -777,7 +806,7 @@ fn conv_padded(
     let packed = if kind == Padded::PerChannel {
         weight.clone()
     } else {
-        pack_weights(b, weight, o.groups, m)?
+        pack_weights(b, weight, o.groups, m, 0)?
     };
 
     let act = act_constant(o.activation);
@@ -810,69 +839,37 @@ fn conv_padded(
     while n0 < s.n {
         let nc = chunk.min(s.n - n0);
         pad_images(b, x, transform, &padded, n0, nc, o.padding, o.mode)?;
-        let (params, groups) = match kind {
-            Padded::Tiled3x3 => (
-                Params::new()
-                    .u(s.cin)
-                    .u(s.cout)
-                    .u(s.ho)
-                    .u(s.wo)
-                    .u(geo.hp)
-                    .u(geo.wp / 4)
-                    .u(ncob)
-                    .u(geo.xb)
-                    .u(s.ho.div_ceil(TILE_R))
-                    .u(nc)
-                    .u(n0)
-                    .u(has_bias)
-                    .u(act),
-                work_groups(nc, geo.items, nblk),
-            ),
-            Padded::Blocked | Padded::Row9 => (
-                Params::new()
-                    .u(s.cin)
-                    .u(cin_g)
-                    .u(s.cout)
-                    .u(cout_g)
-                    .u(s.ho)
-                    .u(s.wo)
-                    .u(geo.hp)
-                    .u(geo.wp)
-                    .u(s.kh)
-                    .u(s.kw)
-                    .u(o.stride.0)
-                    .u(o.stride.1)
-                    .u(ncob)
-                    .u(nblk)
-                    .u(geo.xb)
-                    .u(nc)
-                    .u(n0)
-                    .u(has_bias)
-                    .u(act),
-                work_groups(nc, geo.items, nblk),
-            ),
-            Padded::PerChannel => (
-                Params::new()
-                    .u(s.cin)
-                    .u(cin_g)
-                    .u(s.cout)
-                    .u(cout_g)
-                    .u(s.ho)
-                    .u(s.wo)
-                    .u(geo.hp)
-                    .u(geo.wp)
-                    .u(s.kh)
-                    .u(s.kw)
-                    .u(o.stride.0)
-                    .u(o.stride.1)
-                    .u(geo.xb)
-                    .u(nc)
-                    .u(n0)
-                    .u(has_bias)
-                    .u(act),
-                work_groups(nc, geo.items, nblk),
-            ),
+        let params = match kind {
+            Padded::PerChannel => Params::new()
+                .u(s.cin)
+                .u(cin_g)
+                .u(s.cout)
+                .u(cout_g)
+                .u(s.ho)
+                .u(s.wo)
+                .u(geo.hp)
+                .u(geo.wp)
+                .u(s.kh)
+                .u(s.kw)
+                .u(o.stride.0)
+                .u(o.stride.1)
+                .u(geo.xb)
+                .u(nc)
+                .u(n0)
+                .u(has_bias)
+                .u(act),
+            _ => {
+                let pass = ConvPass {
+                    n0,
+                    nc,
+                    ncob,
+                    cob0: 0,
+                    blocks: nblk,
+                };
+                padded_conv_params(kind, s, o, &geo, geo.wp, &pass, bias.is_some())
+            }
         };
+        let groups = work_groups(nc, geo.items, nblk);
         b.dispatch(
             &conv,
             params.bytes(),
@@ -882,6 +879,68 @@ fn conv_padded(
         n0 += nc;
     }
     Ok(true)
+}
+
+/// The images and channel blocks one dispatch of a padded-input kernel covers: images `n0 .. n0 + nc`,
+/// blocks `cob0 .. cob0 + blocks` of the `ncob` per group.
+struct ConvPass {
+    n0: usize,
+    nc: usize,
+    ncob: usize,
+    cob0: usize,
+    blocks: usize,
+}
+
+/// The parameter block of the tiled 3×3, blocked and 9×9 kernels, storage or texture (`wp` is the
+/// padded row the kernel reads, in elements).
+fn padded_conv_params(
+    kind: Padded,
+    s: &Shape,
+    o: &Conv2dOptions,
+    geo: &Geometry,
+    wp: usize,
+    pass: &ConvPass,
+    has_bias: bool,
+) -> Params {
+    let act = o.activation.code() as usize;
+    match kind {
+        Padded::Tiled3x3 => Params::new()
+            .u(s.cin)
+            .u(s.cout)
+            .u(s.ho)
+            .u(s.wo)
+            .u(geo.hp)
+            .u(wp / 4)
+            .u(pass.blocks)
+            .u(geo.xb)
+            .u(s.ho.div_ceil(TILE_R))
+            .u(pass.nc)
+            .u(pass.n0)
+            .u(has_bias as usize)
+            .u(act)
+            .u(pass.cob0),
+        _ => Params::new()
+            .u(s.cin)
+            .u(s.cin / o.groups)
+            .u(s.cout)
+            .u(s.cout / o.groups)
+            .u(s.ho)
+            .u(s.wo)
+            .u(geo.hp)
+            .u(wp)
+            .u(s.kh)
+            .u(s.kw)
+            .u(o.stride.0)
+            .u(o.stride.1)
+            .u(pass.ncob)
+            .u(pass.blocks)
+            .u(geo.xb)
+            .u(pass.nc)
+            .u(pass.n0)
+            .u(has_bias as usize)
+            .u(act)
+            .u(pass.cob0),
+    }
 }
 
 /// How many channel blocks of `block_len` packed weights one uniform binding of the texture kernels
@@ -920,16 +979,16 @@ fn is_stride2_3x3(kind: Padded, s: &Shape, o: &Conv2dOptions) -> bool {
     kind == Padded::Blocked && s.kh == 3 && s.kw == 3 && o.stride == (2, 2) && o.groups == 1
 }
 
-/// The padded input of a chunk of images in a 3-D rgba32float texture: texel (x4, y, plane) holds
-/// padded columns 4·x4 .. 4·x4 + 3 of row y of image-channel `plane`.
-struct PaddedTexture {
-    sampled: wgpu::TextureView,
-    storage: wgpu::TextureView,
-}
-
-impl PaddedTexture {
-    fn new(ctx: &stylos_gpu::GpuContext, wp: usize, hp: usize, planes: usize) -> Self {
-        let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
+/// A texture for the padded input of `planes` image-channels, written by the padding pass and read
+/// by the conv: texel (x4, y, plane) holds padded columns 4·x4 .. 4·x4 + 3 of row y.
+fn padded_texture(
+    ctx: &stylos_gpu::GpuContext,
+    wp: usize,
+    hp: usize,
+    planes: usize,
+) -> wgpu::TextureView {
+    ctx.device
+        .create_texture(&wgpu::TextureDescriptor {
             label: Some("padded conv input"),
             size: wgpu::Extent3d {
                 width: wp.div_ceil(4) as u32,
@@ -942,13 +1001,8 @@ impl PaddedTexture {
             format: wgpu::TextureFormat::Rgba32Float,
             usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING,
             view_formats: &[],
-        });
-        let view = || texture.create_view(&wgpu::TextureViewDescriptor::default());
-        Self {
-            sampled: view(),
-            storage: view(),
-        }
-    }
+        })
+        .create_view(&wgpu::TextureViewDescriptor::default())
 }
 
 /// [`conv_padded`] for CPU adapters: the padded copy goes to a texture and the packed weights to a
@@ -982,8 +1036,7 @@ fn conv_textured(
         geo.wp
     }
     .next_multiple_of(4);
-    let packed = pack_weights(b, weight, o.groups, m)?;
-    // Every window binds a whole uniform block, so the copy has one block of slack past the end.
+    // Every window binds a whole uniform block, so the weights have one block of slack past the end.
     let ncob = cout_g.div_ceil(m);
     let nblk = o.groups * ncob;
     let block_len = m * (s.cin / o.groups) * s.kh * s.kw;
@@ -992,8 +1045,7 @@ fn conv_textured(
     } else {
         nblk * block_len + UNIFORM_WEIGHTS
     };
-    let uniform = Tensor::zeros(ctx, &[uniform_len], DType::F32)?;
-    b.copy(&packed, &uniform);
+    let uniform = pack_weights(b, weight, o.groups, m, uniform_len)?;
     let act = act_constant(o.activation);
     let conv = match kind {
         Padded::Tiled3x3 => ctx.kernel("nn/conv2d_3x3_texture.wgsl", "conv3x3_texture", &act)?,
@@ -1006,107 +1058,45 @@ fn conv_textured(
     };
     let identity = InputTransform::default();
     let t = transform.unwrap_or(&identity);
-    let up = t.up();
-    let flags = t.affine.flags(x)?;
-    let pad = ctx.kernel(
-        "nn/conv2d_pad_texture.wgsl",
-        "pad_texture",
-        &[("ACT", t.affine.act.code() as f64)],
-    )?;
     let placeholder = ctx.placeholder();
-    let [mean, var, scale, shift, residual] = t.affine.bindings(&placeholder);
     let bias_t = bias.unwrap_or(&placeholder);
-    let has_bias = bias.is_some() as usize;
-    let padded = PaddedTexture::new(ctx, wp, geo.hp, chunk * s.cin);
-    let p = o.padding;
-    let (h, w) = (s.h, s.w);
+    let padded = padded_texture(ctx, wp, geo.hp, chunk * s.cin);
     let mut n0 = 0;
     while n0 < s.n {
         let nc = chunk.min(s.n - n0);
-        let total = nc * s.cin * geo.hp * wp.div_ceil(8);
-        let params = Params::new()
-            .u(s.cin)
-            .u(h)
-            .u(w)
-            .u(geo.hp)
-            .u(wp)
-            .u(p.top)
-            .u(p.left)
-            .u(h + p.top + p.bottom)
-            .u(w + p.left + p.right)
-            .u((o.mode == PadMode::Reflect) as usize)
-            .u(n0)
-            .u(total)
-            .u(up.trailing_zeros() as usize)
-            .u(flags as usize)
-            .u(t.affine.act.code() as usize)
-            .f(t.affine.eps);
-        b.dispatch_bindings(
-            &pad,
-            params.bytes(),
-            &[
-                Binding::Tensor(x),
-                Binding::Tensor(mean),
-                Binding::Tensor(var),
-                Binding::Tensor(scale),
-                Binding::Tensor(shift),
-                Binding::Texture(&padded.storage),
-                Binding::Tensor(residual),
-            ],
-            Grid::cover(total as u64, 256),
-        )?;
+        let pass = PadPass {
+            c: s.cin,
+            h: s.h,
+            w: s.w,
+            hp: geo.hp,
+            wp,
+            n0,
+            count: nc,
+            pad: o.padding,
+            mode: o.mode,
+        };
+        pad_transformed(b, x, t, Binding::Texture(&padded), &pass)?;
         // One dispatch per window of channel blocks cob0 .. cob0 + blocks.
         for cob0 in (0..nblk).step_by(window) {
-            let blocks = window.min(nblk - cob0);
-            let params = match kind {
-                Padded::Tiled3x3 => Params::new()
-                    .u(s.cin)
-                    .u(s.cout)
-                    .u(s.ho)
-                    .u(s.wo)
-                    .u(geo.hp)
-                    .u(wp / 4)
-                    .u(blocks)
-                    .u(geo.xb)
-                    .u(s.ho.div_ceil(TILE_R))
-                    .u(nc)
-                    .u(n0)
-                    .u(has_bias)
-                    .u(o.activation.code() as usize)
-                    .u(cob0),
-                _ => Params::new()
-                    .u(s.cin)
-                    .u(s.cin / o.groups)
-                    .u(s.cout)
-                    .u(cout_g)
-                    .u(s.ho)
-                    .u(s.wo)
-                    .u(geo.hp)
-                    .u(wp)
-                    .u(s.kh)
-                    .u(s.kw)
-                    .u(o.stride.0)
-                    .u(o.stride.1)
-                    .u(ncob)
-                    .u(blocks)
-                    .u(geo.xb)
-                    .u(nc)
-                    .u(n0)
-                    .u(has_bias)
-                    .u(o.activation.code() as usize)
-                    .u(cob0),
+            let pass = ConvPass {
+                n0,
+                nc,
+                ncob,
+                cob0,
+                blocks: window.min(nblk - cob0),
             };
+            let params = padded_conv_params(kind, s, o, geo, wp, &pass, bias.is_some());
             let offset = (cob0 * block_len * 4) as u64;
             b.dispatch_bindings(
                 &conv,
                 params.bytes(),
                 &[
-                    Binding::Texture(&padded.sampled),
+                    Binding::Texture(&padded),
                     Binding::TensorRange(&uniform, offset, (UNIFORM_WEIGHTS * 4) as u64),
                     Binding::Tensor(bias_t),
                     Binding::Tensor(out),
                 ],
-                Grid::linear(work_groups(nc, geo.items, blocks)),
+                Grid::linear(work_groups(nc, geo.items, pass.blocks)),
             )?;
         }
         n0 += nc;

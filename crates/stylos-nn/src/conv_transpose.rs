@@ -79,7 +79,7 @@ fn conv_transpose_impl(
         co_stride: taps,
         ci_stride: cout * taps,
     };
-    let packed = pack_strided(b, weight, &layout, M)?;
+    let packed = pack_strided(b, weight, &layout, M, 0)?;
     let ncob = cout.div_ceil(M);
     let nblk = taps * ncob;
 
