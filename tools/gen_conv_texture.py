@@ -5,7 +5,8 @@ kernel conv2d_s2_texture.wgsl (written here whole).
 
 The same arithmetic, two different loads. The padded input is read from a 3-D rgba32float texture
 (texel (x4, y, plane) holds padded columns 4·x4 .. 4·x4 + 3, written by conv2d_pad_texture.wgsl) and the
-packed weights from a uniform block of 64 KiB. On CPU drivers every storage-buffer load runs one lane at a
+packed weights from a uniform block of 64 KiB, and the output goes to a feature-map texture (texel (x4, y,
+plane) = output columns 4·x4 .. 4·x4 + 3, see crates/stylos-nn/src/feature_map.rs). On CPU drivers every storage-buffer load runs one lane at a
 time, while texel fetches and uniform loads are vector gathers: on lavapipe a vec4 storage load costs about
 seven texel fetches, a scalar one about ten uniform loads. Run from the repository root after regenerating
 the subgroup kernels: python3 tools/gen_conv_texture.py (--check: exit 1 if the committed files differ).
@@ -21,7 +22,8 @@ NN = Path(__file__).resolve().parent.parent / "shaders" / "nn"
 NOTE = [
     "// Texture variant (generated from the subgroup kernel by tools/gen_conv_texture.py; edit those): the",
     "// padded input comes from a 3-D rgba32float texture (texel (x4, y, plane) = padded columns 4·x4..4·x4+3,",
-    "// see conv2d_pad_texture.wgsl) and the packed weights from a 64 KiB uniform block, because CPU drivers",
+    "// see conv2d_pad_texture.wgsl) and the packed weights from a 64 KiB uniform block, and the output goes",
+    "// to a feature-map texture (texel (x4, y, plane) = output columns 4·x4..4·x4+3), because CPU drivers",
     "// gather texels and uniforms but load storage buffers one lane at a time.",
 ]
 
@@ -40,6 +42,42 @@ def common(src: str, input_decl: str) -> str:
     out, count = re.subn(r"wf\[wl \+ (\d+)u\]", lambda m: f"wf[(wl + {m.group(1)}u) >> 2u][(wl + {m.group(1)}u) & 3u]", out)
     assert count > 0
     assert "wf[wl" not in out
+    return out
+
+
+OUTPUT_DECL = "@group(0) @binding(4) var<storage, read_write> out: array<f32>;"
+
+STORE4 = """fn store4(base: u32, x0: u32, v: vec4f, b: f32) {
+    for (var j = 0u; j < 4u; j++) {
+        if (x0 + j < p.wo) {
+            out[base + x0 + j] = activate(v[j] + b, ACT);
+        }
+    }
+}"""
+
+TEXTURE_STORE4 = """// Columns x0 .. x0 + 3 of output row `at.x` of plane `at.y` (one texel; columns past wo hold whatever
+// the kernel computed there).
+fn store4(at: vec2i, x0: u32, v: vec4f, b: f32) {
+    if (x0 < p.wo) {
+        let y = v + vec4f(b);
+        textureStore(out, vec3i(i32(x0 / 4u), at.x, at.y), vec4f(activate(y.x, ACT), activate(y.y, ACT), activate(y.z, ACT), activate(y.w, ACT)));
+    }
+}"""
+
+
+def texture_output(out: str) -> str:
+    """The stores of a kernel go to a feature-map texture instead of a buffer."""
+    for old, new in [(OUTPUT_DECL, "@group(0) @binding(4) var out: texture_storage_3d<rgba32float, write>;"), (STORE4, TEXTURE_STORE4)]:
+        assert old in out, old
+        out = out.replace(old, new)
+    out = out.replace("    let hw = p.ho * p.wo;\n", "")
+    out, rows = re.subn(r"let base = \(\(p\.n0 \+ n\) \* p\.cout \+ co\) \* hw \+ oy \* p\.wo;",
+                        "let base = vec2i(i32(oy), i32((p.n0 + n) * p.cout + co));", out)
+    out, planes = re.subn(r"let base = \(\(p\.n0 \+ n\) \* p\.cout \+ co\) \* hw;",
+                          "let plane = i32((p.n0 + n) * p.cout + co);", out)
+    out, tiles = re.subn(r"let rb = base \+ \(oy0 \+ (\d+)u\) \* p\.wo;", r"let rb = vec2i(i32(oy0 + \1u), plane);", out)
+    assert rows + planes > 0 and tiles == 2 * planes, (rows, planes, tiles)
+    assert "hw" not in out.split("fn store4")[1], "leftover buffer indexing"
     return out
 
 
@@ -62,7 +100,7 @@ def tiled3x3() -> str:
     out, count = re.subn(r"xp\[xi \+ (?:(\d+)u \* p\.wp4 \+ )?(\d+)u\]", texel, out)
     assert count == 12, count
     assert "xp[" not in out and "xi" not in out
-    return out
+    return texture_output(out)
 
 
 def texel(m: re.Match) -> str:
@@ -99,7 +137,8 @@ def row9() -> str:
     parts = out.split(old_xi)
     out = parts[0] + "".join(window(part) for part in parts[1:])
     assert "xp[" not in out and "xi" not in out, "leftover storage loads"
-    return re.sub(r"(\n            let w0_0 = .*?)(\n            wi \+= )", lambda m: group_by_accumulator(m.group(1)) + m.group(2), out, flags=re.S)
+    out = re.sub(r"(\n            let w0_0 = .*?)(\n            wi \+= )", lambda m: group_by_accumulator(m.group(1)) + m.group(2), out, flags=re.S)
+    return texture_output(out)
 
 
 STRIDE2_HEADER = """// stylos-nn: 3x3 convolution, stride 2, groups 1, on a padded input in a 3-D rgba32float texture (texel
@@ -197,7 +236,7 @@ def stride2() -> str:
             "    }",
         ]
     lines.append("}")
-    return STRIDE2_HEADER + "\n" + "\n".join(lines) + "\n\n//!include nn/common/activation.wgsl\n//!include nn/common/conv_work.wgsl\n"
+    return texture_output(STRIDE2_HEADER + "\n" + "\n".join(lines) + "\n\n//!include nn/common/activation.wgsl\n//!include nn/common/conv_work.wgsl\n")
 
 
 def main() -> None:

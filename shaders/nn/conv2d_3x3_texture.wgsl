@@ -5,7 +5,8 @@
 // subgroupBroadcast. Needs subgroups of at least 8 lanes that share one channel block.
 // Texture variant (generated from the subgroup kernel by tools/gen_conv_texture.py; edit those): the
 // padded input comes from a 3-D rgba32float texture (texel (x4, y, plane) = padded columns 4·x4..4·x4+3,
-// see conv2d_pad_texture.wgsl) and the packed weights from a 64 KiB uniform block, because CPU drivers
+// see conv2d_pad_texture.wgsl) and the packed weights from a 64 KiB uniform block, and the output goes
+// to a feature-map texture (texel (x4, y, plane) = output columns 4·x4..4·x4+3), because CPU drivers
 // gather texels and uniforms but load storage buffers one lane at a time.
 struct Params {
     cin: u32, cout: u32, ho: u32, wo: u32,
@@ -21,17 +22,18 @@ override ACT: u32 = 0u;
 // [cout/8][cin][9][8]: the 8 output channels of a tap side by side.
 @group(0) @binding(2) var<uniform> wf: array<vec4f, 4096>;
 @group(0) @binding(3) var<storage, read> bias: array<f32>;
-@group(0) @binding(4) var<storage, read_write> out: array<f32>;
+@group(0) @binding(4) var out: texture_storage_3d<rgba32float, write>;
 
 const M: u32 = 8u;
 const R: u32 = 2u;
 const WG: u32 = 64u;
 
-fn store4(base: u32, x0: u32, v: vec4f, b: f32) {
-    for (var j = 0u; j < 4u; j++) {
-        if (x0 + j < p.wo) {
-            out[base + x0 + j] = activate(v[j] + b, ACT);
-        }
+// Columns x0 .. x0 + 3 of output row `at.x` of plane `at.y` (one texel; columns past wo hold whatever
+// the kernel computed there).
+fn store4(at: vec2i, x0: u32, v: vec4f, b: f32) {
+    if (x0 < p.wo) {
+        let y = v + vec4f(b);
+        textureStore(out, vec3i(i32(x0 / 4u), at.x, at.y), vec4f(activate(y.x, ACT), activate(y.y, ACT), activate(y.z, ACT), activate(y.w, ACT)));
     }
 }
 
@@ -450,19 +452,18 @@ fn conv3x3_texture(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nw
     if (!wk.valid) {
         return;
     }
-    let hw = p.ho * p.wo;
     let x0 = xq * 4u;
     if (cob * M + 0u < p.cout) {
         let co = cob * M + 0u;
         let b = select(0.0, bias[co], p.has_bias != 0u);
-        let base = ((p.n0 + n) * p.cout + co) * hw;
+        let plane = i32((p.n0 + n) * p.cout + co);
         if (oy0 + 0u < p.ho) {
-            let rb = base + (oy0 + 0u) * p.wo;
+            let rb = vec2i(i32(oy0 + 0u), plane);
             store4(rb, x0 + 0u, a0_0_0, b);
             store4(rb, x0 + 4u, a0_0_1, b);
         }
         if (oy0 + 1u < p.ho) {
-            let rb = base + (oy0 + 1u) * p.wo;
+            let rb = vec2i(i32(oy0 + 1u), plane);
             store4(rb, x0 + 0u, a0_1_0, b);
             store4(rb, x0 + 4u, a0_1_1, b);
         }
@@ -470,14 +471,14 @@ fn conv3x3_texture(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nw
     if (cob * M + 1u < p.cout) {
         let co = cob * M + 1u;
         let b = select(0.0, bias[co], p.has_bias != 0u);
-        let base = ((p.n0 + n) * p.cout + co) * hw;
+        let plane = i32((p.n0 + n) * p.cout + co);
         if (oy0 + 0u < p.ho) {
-            let rb = base + (oy0 + 0u) * p.wo;
+            let rb = vec2i(i32(oy0 + 0u), plane);
             store4(rb, x0 + 0u, a1_0_0, b);
             store4(rb, x0 + 4u, a1_0_1, b);
         }
         if (oy0 + 1u < p.ho) {
-            let rb = base + (oy0 + 1u) * p.wo;
+            let rb = vec2i(i32(oy0 + 1u), plane);
             store4(rb, x0 + 0u, a1_1_0, b);
             store4(rb, x0 + 4u, a1_1_1, b);
         }
@@ -485,14 +486,14 @@ fn conv3x3_texture(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nw
     if (cob * M + 2u < p.cout) {
         let co = cob * M + 2u;
         let b = select(0.0, bias[co], p.has_bias != 0u);
-        let base = ((p.n0 + n) * p.cout + co) * hw;
+        let plane = i32((p.n0 + n) * p.cout + co);
         if (oy0 + 0u < p.ho) {
-            let rb = base + (oy0 + 0u) * p.wo;
+            let rb = vec2i(i32(oy0 + 0u), plane);
             store4(rb, x0 + 0u, a2_0_0, b);
             store4(rb, x0 + 4u, a2_0_1, b);
         }
         if (oy0 + 1u < p.ho) {
-            let rb = base + (oy0 + 1u) * p.wo;
+            let rb = vec2i(i32(oy0 + 1u), plane);
             store4(rb, x0 + 0u, a2_1_0, b);
             store4(rb, x0 + 4u, a2_1_1, b);
         }
@@ -500,14 +501,14 @@ fn conv3x3_texture(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nw
     if (cob * M + 3u < p.cout) {
         let co = cob * M + 3u;
         let b = select(0.0, bias[co], p.has_bias != 0u);
-        let base = ((p.n0 + n) * p.cout + co) * hw;
+        let plane = i32((p.n0 + n) * p.cout + co);
         if (oy0 + 0u < p.ho) {
-            let rb = base + (oy0 + 0u) * p.wo;
+            let rb = vec2i(i32(oy0 + 0u), plane);
             store4(rb, x0 + 0u, a3_0_0, b);
             store4(rb, x0 + 4u, a3_0_1, b);
         }
         if (oy0 + 1u < p.ho) {
-            let rb = base + (oy0 + 1u) * p.wo;
+            let rb = vec2i(i32(oy0 + 1u), plane);
             store4(rb, x0 + 0u, a3_1_0, b);
             store4(rb, x0 + 4u, a3_1_1, b);
         }
@@ -515,14 +516,14 @@ fn conv3x3_texture(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nw
     if (cob * M + 4u < p.cout) {
         let co = cob * M + 4u;
         let b = select(0.0, bias[co], p.has_bias != 0u);
-        let base = ((p.n0 + n) * p.cout + co) * hw;
+        let plane = i32((p.n0 + n) * p.cout + co);
         if (oy0 + 0u < p.ho) {
-            let rb = base + (oy0 + 0u) * p.wo;
+            let rb = vec2i(i32(oy0 + 0u), plane);
             store4(rb, x0 + 0u, a4_0_0, b);
             store4(rb, x0 + 4u, a4_0_1, b);
         }
         if (oy0 + 1u < p.ho) {
-            let rb = base + (oy0 + 1u) * p.wo;
+            let rb = vec2i(i32(oy0 + 1u), plane);
             store4(rb, x0 + 0u, a4_1_0, b);
             store4(rb, x0 + 4u, a4_1_1, b);
         }
@@ -530,14 +531,14 @@ fn conv3x3_texture(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nw
     if (cob * M + 5u < p.cout) {
         let co = cob * M + 5u;
         let b = select(0.0, bias[co], p.has_bias != 0u);
-        let base = ((p.n0 + n) * p.cout + co) * hw;
+        let plane = i32((p.n0 + n) * p.cout + co);
         if (oy0 + 0u < p.ho) {
-            let rb = base + (oy0 + 0u) * p.wo;
+            let rb = vec2i(i32(oy0 + 0u), plane);
             store4(rb, x0 + 0u, a5_0_0, b);
             store4(rb, x0 + 4u, a5_0_1, b);
         }
         if (oy0 + 1u < p.ho) {
-            let rb = base + (oy0 + 1u) * p.wo;
+            let rb = vec2i(i32(oy0 + 1u), plane);
             store4(rb, x0 + 0u, a5_1_0, b);
             store4(rb, x0 + 4u, a5_1_1, b);
         }
@@ -545,14 +546,14 @@ fn conv3x3_texture(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nw
     if (cob * M + 6u < p.cout) {
         let co = cob * M + 6u;
         let b = select(0.0, bias[co], p.has_bias != 0u);
-        let base = ((p.n0 + n) * p.cout + co) * hw;
+        let plane = i32((p.n0 + n) * p.cout + co);
         if (oy0 + 0u < p.ho) {
-            let rb = base + (oy0 + 0u) * p.wo;
+            let rb = vec2i(i32(oy0 + 0u), plane);
             store4(rb, x0 + 0u, a6_0_0, b);
             store4(rb, x0 + 4u, a6_0_1, b);
         }
         if (oy0 + 1u < p.ho) {
-            let rb = base + (oy0 + 1u) * p.wo;
+            let rb = vec2i(i32(oy0 + 1u), plane);
             store4(rb, x0 + 0u, a6_1_0, b);
             store4(rb, x0 + 4u, a6_1_1, b);
         }
@@ -560,14 +561,14 @@ fn conv3x3_texture(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nw
     if (cob * M + 7u < p.cout) {
         let co = cob * M + 7u;
         let b = select(0.0, bias[co], p.has_bias != 0u);
-        let base = ((p.n0 + n) * p.cout + co) * hw;
+        let plane = i32((p.n0 + n) * p.cout + co);
         if (oy0 + 0u < p.ho) {
-            let rb = base + (oy0 + 0u) * p.wo;
+            let rb = vec2i(i32(oy0 + 0u), plane);
             store4(rb, x0 + 0u, a7_0_0, b);
             store4(rb, x0 + 4u, a7_0_1, b);
         }
         if (oy0 + 1u < p.ho) {
-            let rb = base + (oy0 + 1u) * p.wo;
+            let rb = vec2i(i32(oy0 + 1u), plane);
             store4(rb, x0 + 0u, a7_1_0, b);
             store4(rb, x0 + 4u, a7_1_1, b);
         }

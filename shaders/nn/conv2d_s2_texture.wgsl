@@ -19,15 +19,16 @@ override ACT: u32 = 0u;
 // [blocks][cin][9][16] for the window of channel blocks cob0 .. cob0 + nblk
 @group(0) @binding(2) var<uniform> wf: array<vec4f, 4096>;
 @group(0) @binding(3) var<storage, read> bias: array<f32>;
-@group(0) @binding(4) var<storage, read_write> out: array<f32>;
+@group(0) @binding(4) var out: texture_storage_3d<rgba32float, write>;
 
 const WG: u32 = 64u;
 
-fn store4(base: u32, x0: u32, v: vec4f, b: f32) {
-    for (var j = 0u; j < 4u; j++) {
-        if (x0 + j < p.wo) {
-            out[base + x0 + j] = activate(v[j] + b, ACT);
-        }
+// Columns x0 .. x0 + 3 of output row `at.x` of plane `at.y` (one texel; columns past wo hold whatever
+// the kernel computed there).
+fn store4(at: vec2i, x0: u32, v: vec4f, b: f32) {
+    if (x0 < p.wo) {
+        let y = v + vec4f(b);
+        textureStore(out, vec3i(i32(x0 / 4u), at.x, at.y), vec4f(activate(y.x, ACT), activate(y.y, ACT), activate(y.z, ACT), activate(y.w, ACT)));
     }
 }
 
@@ -263,116 +264,115 @@ fn conv_s2_texture(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nw
     if (!wk.valid) {
         return;
     }
-    let hw = p.ho * p.wo;
     if (cob * 16u + 0u < p.cout) {
         let co = cob * 16u + 0u;
         let b = select(0.0, bias[co], p.has_bias != 0u);
-        let base = ((p.n0 + n) * p.cout + co) * hw + oy * p.wo;
+        let base = vec2i(i32(oy), i32((p.n0 + n) * p.cout + co));
         store4(base, x0, a0_0, b);
         store4(base, x0 + 4u, a0_1, b);
     }
     if (cob * 16u + 1u < p.cout) {
         let co = cob * 16u + 1u;
         let b = select(0.0, bias[co], p.has_bias != 0u);
-        let base = ((p.n0 + n) * p.cout + co) * hw + oy * p.wo;
+        let base = vec2i(i32(oy), i32((p.n0 + n) * p.cout + co));
         store4(base, x0, a1_0, b);
         store4(base, x0 + 4u, a1_1, b);
     }
     if (cob * 16u + 2u < p.cout) {
         let co = cob * 16u + 2u;
         let b = select(0.0, bias[co], p.has_bias != 0u);
-        let base = ((p.n0 + n) * p.cout + co) * hw + oy * p.wo;
+        let base = vec2i(i32(oy), i32((p.n0 + n) * p.cout + co));
         store4(base, x0, a2_0, b);
         store4(base, x0 + 4u, a2_1, b);
     }
     if (cob * 16u + 3u < p.cout) {
         let co = cob * 16u + 3u;
         let b = select(0.0, bias[co], p.has_bias != 0u);
-        let base = ((p.n0 + n) * p.cout + co) * hw + oy * p.wo;
+        let base = vec2i(i32(oy), i32((p.n0 + n) * p.cout + co));
         store4(base, x0, a3_0, b);
         store4(base, x0 + 4u, a3_1, b);
     }
     if (cob * 16u + 4u < p.cout) {
         let co = cob * 16u + 4u;
         let b = select(0.0, bias[co], p.has_bias != 0u);
-        let base = ((p.n0 + n) * p.cout + co) * hw + oy * p.wo;
+        let base = vec2i(i32(oy), i32((p.n0 + n) * p.cout + co));
         store4(base, x0, a4_0, b);
         store4(base, x0 + 4u, a4_1, b);
     }
     if (cob * 16u + 5u < p.cout) {
         let co = cob * 16u + 5u;
         let b = select(0.0, bias[co], p.has_bias != 0u);
-        let base = ((p.n0 + n) * p.cout + co) * hw + oy * p.wo;
+        let base = vec2i(i32(oy), i32((p.n0 + n) * p.cout + co));
         store4(base, x0, a5_0, b);
         store4(base, x0 + 4u, a5_1, b);
     }
     if (cob * 16u + 6u < p.cout) {
         let co = cob * 16u + 6u;
         let b = select(0.0, bias[co], p.has_bias != 0u);
-        let base = ((p.n0 + n) * p.cout + co) * hw + oy * p.wo;
+        let base = vec2i(i32(oy), i32((p.n0 + n) * p.cout + co));
         store4(base, x0, a6_0, b);
         store4(base, x0 + 4u, a6_1, b);
     }
     if (cob * 16u + 7u < p.cout) {
         let co = cob * 16u + 7u;
         let b = select(0.0, bias[co], p.has_bias != 0u);
-        let base = ((p.n0 + n) * p.cout + co) * hw + oy * p.wo;
+        let base = vec2i(i32(oy), i32((p.n0 + n) * p.cout + co));
         store4(base, x0, a7_0, b);
         store4(base, x0 + 4u, a7_1, b);
     }
     if (cob * 16u + 8u < p.cout) {
         let co = cob * 16u + 8u;
         let b = select(0.0, bias[co], p.has_bias != 0u);
-        let base = ((p.n0 + n) * p.cout + co) * hw + oy * p.wo;
+        let base = vec2i(i32(oy), i32((p.n0 + n) * p.cout + co));
         store4(base, x0, a8_0, b);
         store4(base, x0 + 4u, a8_1, b);
     }
     if (cob * 16u + 9u < p.cout) {
         let co = cob * 16u + 9u;
         let b = select(0.0, bias[co], p.has_bias != 0u);
-        let base = ((p.n0 + n) * p.cout + co) * hw + oy * p.wo;
+        let base = vec2i(i32(oy), i32((p.n0 + n) * p.cout + co));
         store4(base, x0, a9_0, b);
         store4(base, x0 + 4u, a9_1, b);
     }
     if (cob * 16u + 10u < p.cout) {
         let co = cob * 16u + 10u;
         let b = select(0.0, bias[co], p.has_bias != 0u);
-        let base = ((p.n0 + n) * p.cout + co) * hw + oy * p.wo;
+        let base = vec2i(i32(oy), i32((p.n0 + n) * p.cout + co));
         store4(base, x0, a10_0, b);
         store4(base, x0 + 4u, a10_1, b);
     }
     if (cob * 16u + 11u < p.cout) {
         let co = cob * 16u + 11u;
         let b = select(0.0, bias[co], p.has_bias != 0u);
-        let base = ((p.n0 + n) * p.cout + co) * hw + oy * p.wo;
+        let base = vec2i(i32(oy), i32((p.n0 + n) * p.cout + co));
         store4(base, x0, a11_0, b);
         store4(base, x0 + 4u, a11_1, b);
     }
     if (cob * 16u + 12u < p.cout) {
         let co = cob * 16u + 12u;
         let b = select(0.0, bias[co], p.has_bias != 0u);
-        let base = ((p.n0 + n) * p.cout + co) * hw + oy * p.wo;
+        let base = vec2i(i32(oy), i32((p.n0 + n) * p.cout + co));
         store4(base, x0, a12_0, b);
         store4(base, x0 + 4u, a12_1, b);
     }
     if (cob * 16u + 13u < p.cout) {
         let co = cob * 16u + 13u;
         let b = select(0.0, bias[co], p.has_bias != 0u);
-        let base = ((p.n0 + n) * p.cout + co) * hw + oy * p.wo;
+        let base = vec2i(i32(oy), i32((p.n0 + n) * p.cout + co));
         store4(base, x0, a13_0, b);
         store4(base, x0 + 4u, a13_1, b);
     }
     if (cob * 16u + 14u < p.cout) {
         let co = cob * 16u + 14u;
         let b = select(0.0, bias[co], p.has_bias != 0u);
-        let base = ((p.n0 + n) * p.cout + co) * hw + oy * p.wo;
+        let base = vec2i(i32(oy), i32((p.n0 + n) * p.cout + co));
         store4(base, x0, a14_0, b);
         store4(base, x0 + 4u, a14_1, b);
     }
     if (cob * 16u + 15u < p.cout) {
         let co = cob * 16u + 15u;
         let b = select(0.0, bias[co], p.has_bias != 0u);
-        let base = ((p.n0 + n) * p.cout + co) * hw + oy * p.wo;
+        let base = vec2i(i32(oy), i32((p.n0 + n) * p.cout + co));
         store4(base, x0, a15_0, b);
         store4(base, x0 + 4u, a15_1, b);
     }

@@ -12,6 +12,8 @@ pub enum Binding<'t> {
     /// `size` bytes of a tensor from byte `offset` (a multiple of the adapter's offset alignment).
     TensorRange(&'t Tensor, u64, u64),
     Texture(&'t wgpu::TextureView),
+    /// A binding number the kernel does not use (entry points of one file that differ in outputs).
+    Unused,
 }
 
 /// Many dispatches recorded into one command buffer and submitted together.
@@ -131,8 +133,10 @@ impl<'a> Batch<'a> {
         buffers: &[&wgpu::Buffer],
         dispatch: Dispatch,
     ) -> Result<()> {
-        let resources: Vec<wgpu::BindingResource> =
-            buffers.iter().map(|b| b.as_entire_binding()).collect();
+        let resources = buffers
+            .iter()
+            .map(|b| Some(b.as_entire_binding()))
+            .collect();
         self.record_resources(kernel, params, resources, dispatch)
     }
 
@@ -147,15 +151,16 @@ impl<'a> Batch<'a> {
         let resources = bindings
             .iter()
             .map(|b| match b {
-                Binding::Tensor(t) => t.buffer().as_entire_binding(),
+                Binding::Tensor(t) => Some(t.buffer().as_entire_binding()),
                 Binding::TensorRange(t, offset, size) => {
-                    wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    Some(wgpu::BindingResource::Buffer(wgpu::BufferBinding {
                         buffer: t.buffer(),
                         offset: *offset,
                         size: wgpu::BufferSize::new(*size),
-                    })
+                    }))
                 }
-                Binding::Texture(v) => wgpu::BindingResource::TextureView(v),
+                Binding::Texture(v) => Some(wgpu::BindingResource::TextureView(v)),
+                Binding::Unused => None,
             })
             .collect();
         self.record_resources(kernel, params, resources, Dispatch::Direct(grid))
@@ -165,7 +170,7 @@ impl<'a> Batch<'a> {
         &mut self,
         kernel: &Kernel,
         params: &[u8],
-        resources: Vec<wgpu::BindingResource>,
+        resources: Vec<Option<wgpu::BindingResource>>,
         dispatch: Dispatch,
     ) -> Result<()> {
         let device = &self.ctx.device;
@@ -179,10 +184,12 @@ impl<'a> Batch<'a> {
             resource: uniform.as_entire_binding(),
         }];
         for (i, resource) in resources.into_iter().enumerate() {
-            entries.push(wgpu::BindGroupEntry {
-                binding: i as u32 + 1,
-                resource,
-            });
+            if let Some(resource) = resource {
+                entries.push(wgpu::BindGroupEntry {
+                    binding: i as u32 + 1,
+                    resource,
+                });
+            }
         }
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {

@@ -36,6 +36,7 @@ pub struct GpuContext {
     pub(crate) kernels: KernelCache,
     pub(crate) profiler: Mutex<Option<Profiler>>,
     placeholder: std::sync::OnceLock<crate::Tensor>,
+    pub(crate) textures: crate::texture_pool::TexturePool,
     /// The first GPU error no error scope caught (in the browser, where scopes resolve
     /// asynchronously): the next readback reports it instead of returning wrong data.
     uncaptured: std::sync::Arc<Mutex<Option<String>>>,
@@ -182,6 +183,7 @@ impl GpuContext {
             kernels: KernelCache::default(),
             profiler: Mutex::new(None),
             placeholder: std::sync::OnceLock::new(),
+            textures: Default::default(),
             uncaptured,
         }
     }

@@ -8,6 +8,7 @@ mod grid;
 mod kernels;
 mod profile;
 mod tensor;
+mod texture_pool;
 
 pub use batch::{Batch, Binding};
 pub use context::{Capabilities, GpuContext, GpuOptions};
@@ -16,4 +17,5 @@ pub use grid::Grid;
 pub use kernels::{Kernel, resolved_source, shader_files, shader_source};
 pub use profile::KernelTiming;
 pub use tensor::{DType, Tensor};
+pub use texture_pool::PooledTexture;
 pub use wgpu;

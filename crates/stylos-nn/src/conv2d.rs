@@ -18,6 +18,7 @@
 //! a single padded image would not fit a binding.
 use stylos_gpu::{Batch, Binding, DType, GpuError, Grid, Result, Tensor, wgpu};
 
+use crate::feature_map::{FeatureMap, TextureTensor};
 use crate::instance_norm::{ChannelAffine, channel_affine};
 use crate::{activation::Activation, params::Params};
 
@@ -223,11 +224,22 @@ fn check_scaled(
     o: &Conv2dOptions,
 ) -> Result<Shape> {
     x.expect_dtype(DType::F32, "conv2d input")?;
+    check_dims(x.shape(), up, weight, bias, o)
+}
+
+/// As [`check_scaled`] for an f32 input of `shape` held anywhere.
+fn check_dims(
+    shape: &[usize],
+    up: usize,
+    weight: &Tensor,
+    bias: Option<&Tensor>,
+    o: &Conv2dOptions,
+) -> Result<Shape> {
     weight.expect_dtype(DType::F32, "conv2d weight")?;
-    let (&[n, cin, h, w], &[cout, cin_g, kh, kw]) = (x.shape(), weight.shape()) else {
+    let (&[n, cin, h, w], &[cout, cin_g, kh, kw]) = (shape, weight.shape()) else {
         return Err(GpuError::Shape(format!(
             "conv2d needs an NCHW input and [C_out, C_in/groups, kh, kw] weights, got {:?} and {:?}",
-            x.shape(),
+            shape,
             weight.shape()
         )));
     };
@@ -314,6 +326,50 @@ pub fn conv2d_transformed_with_path(
         y = crate::resize::upsample_nearest(b, &y, 2)?;
     }
     conv2d_with_path(b, &y, weight, bias, o, path)
+}
+
+/// [`conv2d_transformed`] (or [`conv2d`] without a transform) of a feature map held in a buffer or a
+/// texture. Where the texture kernels serve the conv (CPU adapters), the result is a feature-map
+/// texture, read by the next conv's padding pass, statistics and residual adds with texel fetches;
+/// elsewhere it is a buffer.
+pub fn conv2d_map(
+    b: &mut Batch,
+    x: &FeatureMap,
+    transform: Option<&InputTransform>,
+    weight: &Tensor,
+    bias: Option<&Tensor>,
+    o: &Conv2dOptions,
+) -> Result<FeatureMap> {
+    let up = transform.map_or(1, |t| t.up());
+    if up > 2 {
+        return Err(GpuError::Shape(format!(
+            "conv input upsampling by {up}: only 1 or 2"
+        )));
+    }
+    if let FeatureMap::Buffer(t) = x {
+        t.expect_dtype(DType::F32, "conv2d input")?;
+    }
+    if let Some(t) = transform {
+        t.affine.flags_for(x.shape())?;
+    }
+    let s = check_dims(x.shape(), up, weight, bias, o)?;
+    let texture_input_ok =
+        matches!(x, FeatureMap::Buffer(_)) || transform.is_none_or(|t| t.affine.residual.is_none());
+    let limit = b.ctx().max_binding_bytes();
+    if s.n > 0
+        && texture_input_ok
+        && let Some((geo, plan)) = texture_plan(b.ctx(), &s, o, ConvPath::Auto, limit)
+        && plan.chunk >= s.n
+        && TextureTensor::fits(b.ctx(), [s.n, s.cout, s.ho, s.wo])
+        && let Some(y) = conv_textured(b, x, transform, weight, bias, o, &s, &geo, &plan, None)?
+    {
+        return Ok(FeatureMap::Texture(y));
+    }
+    let x = x.to_tensor(b)?;
+    Ok(FeatureMap::Buffer(match transform {
+        Some(t) => conv2d_transformed(b, &x, t, weight, bias, o)?,
+        None => conv2d(b, &x, weight, bias, o)?,
+    }))
 }
 
 /// `act(conv(x, weight) + bias)`. `x` is `[N, C_in, H, W]`, `weight` `[C_out, C_in/groups, kh, kw]`,
@@ -736,6 +792,92 @@ impl Geometry {
     }
 }
 
+/// Whether the subgroup variants serve this conv: they share weights by broadcast, so every subgroup
+/// must work on one channel block (conv_work gives each block min(items, 64) consecutive lanes). Only
+/// CPU adapters gain from it (GPUs load uniform weights once per subgroup anyway).
+fn uses_subgroups(ctx: &stylos_gpu::GpuContext, path: ConvPath, geo: &Geometry) -> bool {
+    let caps = &ctx.caps;
+    matches!(path, ConvPath::Auto | ConvPath::Buffers)
+        && caps.subgroups
+        && caps.subgroup_min_size >= 8
+        && ctx.adapter_info.device_type == wgpu::DeviceType::Cpu
+        && geo.items.min(TILE_WG).is_multiple_of(8)
+}
+
+/// Output channels per invocation of the padded-input kernel `kind`.
+fn block_channels(kind: Padded, cout_g: usize) -> usize {
+    match kind {
+        Padded::Tiled3x3 => TILE_M,
+        Padded::Blocked => BLOCKED_M,
+        Padded::Row9 => row9_block(cout_g).0,
+        Padded::PerChannel => 1,
+    }
+}
+
+/// Images per padded copy within the binding limit, or `None` when one padded image or the
+/// repacked weights would not fit a binding.
+fn padded_chunk(
+    ctx: &stylos_gpu::GpuContext,
+    kind: Padded,
+    s: &Shape,
+    o: &Conv2dOptions,
+    geo: &Geometry,
+    chunk_limit: u64,
+) -> Option<usize> {
+    let (cin_g, cout_g) = (s.cin / o.groups, s.cout / o.groups);
+    let m = block_channels(kind, cout_g);
+    let packed_len = o.groups * cout_g.div_ceil(m) * m * cin_g * s.kh * s.kw;
+    let per_image = (s.cin * geo.hp * geo.wp * 4) as u64;
+    let limit = chunk_limit.min(ctx.max_binding_bytes());
+    if per_image > limit || (packed_len * 4) as u64 > limit {
+        return None;
+    }
+    Some(((limit / per_image) as usize).min(s.n))
+}
+
+/// The texture kernels' plan for this conv, where they serve it: CPU adapters read the padded input
+/// from a texture and the weights from a uniform block where both fit (see tools/gen_conv_texture.py),
+/// and write the output to a feature-map texture.
+fn texture_plan(
+    ctx: &stylos_gpu::GpuContext,
+    s: &Shape,
+    o: &Conv2dOptions,
+    path: ConvPath,
+    chunk_limit: u64,
+) -> Option<(Geometry, TexturePlan)> {
+    let kind = Padded::pick(s, o);
+    let geo = Geometry::new(kind, s, o);
+    let eligible = path == ConvPath::Auto
+        && uses_subgroups(ctx, path, &geo)
+        && (matches!(kind, Padded::Tiled3x3 | Padded::Row9) || is_stride2_3x3(kind, s, o));
+    if !eligible {
+        return None;
+    }
+    let chunk = padded_chunk(ctx, kind, s, o, &geo, chunk_limit)?;
+    let cout_g = s.cout / o.groups;
+    let m = block_channels(kind, cout_g);
+    let nblk = o.groups * cout_g.div_ceil(m);
+    let window = weight_window(ctx, kind, m * (s.cin / o.groups) * s.kh * s.kw, nblk)?;
+    let max_3d = ctx.limits.max_texture_dimension_3d as usize;
+    let fits = geo.wp.div_ceil(4) + 4 <= max_3d
+        && geo.hp <= max_3d
+        && s.cin <= max_3d
+        && TextureTensor::fits(ctx, [1, s.cout, s.ho, s.wo]);
+    if !fits {
+        return None;
+    }
+    let chunk = chunk.min(max_3d / s.cin).min(max_3d / s.cout).max(1);
+    Some((
+        geo,
+        TexturePlan {
+            kind,
+            chunk,
+            m,
+            window,
+        },
+    ))
+}
+
 /// Records a kernel that reads a padded copy of the input; `Ok(false)` when one padded image or the
 /// repacked weights would not fit a binding (the caller then takes the general path).
 #[allow(clippy::too_many_arguments)]
@@ -752,56 +894,21 @@ fn conv_padded(
     path: ConvPath,
 ) -> Result<bool> {
     let ctx = b.ctx();
+    if let Some((geo, plan)) = texture_plan(ctx, s, o, path, chunk_limit) {
+        let x = FeatureMap::Buffer(x.clone());
+        conv_textured(b, &x, transform, weight, bias, o, s, &geo, &plan, Some(out))?;
+        return Ok(true);
+    }
     let kind = Padded::pick(s, o);
     let geo = Geometry::new(kind, s, o);
-    // Subgroup variants share weights by broadcast, so every subgroup must work on one channel block:
-    // conv_work gives each block min(items, 64) consecutive lanes. Only CPU adapters gain from it
-    // (GPUs load uniform weights once per subgroup anyway).
-    let caps = &ctx.caps;
-    let subgroup = matches!(path, ConvPath::Auto | ConvPath::Buffers)
-        && caps.subgroups
-        && caps.subgroup_min_size >= 8
-        && ctx.adapter_info.device_type == wgpu::DeviceType::Cpu
-        && geo.items.min(TILE_WG).is_multiple_of(8);
-    let (cin_g, cout_g) = (s.cin / o.groups, s.cout / o.groups);
-    let taps = s.kh * s.kw;
-    let per_image = (s.cin * geo.hp * geo.wp * 4) as u64;
-    // Output channels per invocation, channel blocks per group, and blocks in all.
-    let m = match kind {
-        Padded::Tiled3x3 => TILE_M,
-        Padded::Blocked => BLOCKED_M,
-        Padded::Row9 => row9_block(cout_g).0,
-        Padded::PerChannel => 1,
+    let subgroup = uses_subgroups(ctx, path, &geo);
+    let Some(chunk) = padded_chunk(ctx, kind, s, o, &geo, chunk_limit) else {
+        return Ok(false);
     };
+    let (cin_g, cout_g) = (s.cin / o.groups, s.cout / o.groups);
+    let m = block_channels(kind, cout_g);
     let ncob = cout_g.div_ceil(m);
     let nblk = o.groups * ncob;
-    let packed_len = nblk * m * cin_g * taps;
-    let limit = chunk_limit.min(ctx.max_binding_bytes());
-    if per_image > limit || (packed_len * 4) as u64 > limit {
-        return Ok(false);
-    }
-    let mut chunk = ((limit / per_image) as usize).min(s.n);
-    // CPU adapters read the padded input from a texture and the weights from a uniform block where
-    // both fit (see tools/gen_conv_texture.py).
-    let max_3d = ctx.limits.max_texture_dimension_3d as usize;
-    let window = weight_window(ctx, kind, m * cin_g * taps, nblk);
-    let texture = subgroup
-        && path == ConvPath::Auto
-        && (matches!(kind, Padded::Tiled3x3 | Padded::Row9) || is_stride2_3x3(kind, s, o))
-        && window.is_some()
-        && geo.wp.div_ceil(4) <= max_3d
-        && geo.hp <= max_3d
-        && s.cin <= max_3d;
-    if texture {
-        chunk = chunk.min(max_3d / s.cin);
-        let plan = TexturePlan {
-            kind,
-            chunk,
-            m,
-            window: window.unwrap_or(nblk),
-        };
-        return conv_textured(b, x, transform, weight, bias, o, s, out, &geo, &plan);
-    }
 
     let packed = if kind == Padded::PerChannel {
         weight.clone()
@@ -986,40 +1093,27 @@ fn padded_texture(
     wp: usize,
     hp: usize,
     planes: usize,
-) -> wgpu::TextureView {
-    ctx.device
-        .create_texture(&wgpu::TextureDescriptor {
-            label: Some("padded conv input"),
-            size: wgpu::Extent3d {
-                width: wp.div_ceil(4) as u32,
-                height: hp as u32,
-                depth_or_array_layers: planes as u32,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D3,
-            format: wgpu::TextureFormat::Rgba32Float,
-            usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING,
-            view_formats: &[],
-        })
-        .create_view(&wgpu::TextureViewDescriptor::default())
+) -> std::sync::Arc<stylos_gpu::PooledTexture> {
+    ctx.texture_3d([wp.div_ceil(4) as u32, hp as u32, planes as u32])
 }
 
 /// [`conv_padded`] for CPU adapters: the padded copy goes to a texture and the packed weights to a
-/// uniform block, so the conv's loads are gathers instead of one-lane-at-a-time storage loads.
+/// uniform block, so the conv's loads are gathers instead of one-lane-at-a-time storage loads, and the
+/// output goes to a feature-map texture per chunk of images. With `out`, each chunk is copied into it
+/// (`Ok(None)`); without, the conv must take one chunk and its texture is returned.
 #[allow(clippy::too_many_arguments)]
 fn conv_textured(
     b: &mut Batch,
-    x: &Tensor,
+    x: &FeatureMap,
     transform: Option<&InputTransform>,
     weight: &Tensor,
     bias: Option<&Tensor>,
     o: &Conv2dOptions,
     s: &Shape,
-    out: &Tensor,
     geo: &Geometry,
     plan: &TexturePlan,
-) -> Result<bool> {
+    out: Option<&Tensor>,
+) -> Result<Option<TextureTensor>> {
     let ctx = b.ctx();
     let &TexturePlan {
         kind,
@@ -1027,6 +1121,12 @@ fn conv_textured(
         m,
         window,
     } = plan;
+    if out.is_none() && chunk < s.n {
+        return Err(GpuError::Shape(format!(
+            "a conv of {} images into one feature-map texture takes {chunk} at a time",
+            s.n
+        )));
+    }
     let cout_g = s.cout / o.groups;
     // The texture kernels read whole texels, so rows are a whole number of them; the stride-2
     // kernel reads 20 columns from 16 per block of 8 outputs.
@@ -1061,6 +1161,7 @@ fn conv_textured(
     let placeholder = ctx.placeholder();
     let bias_t = bias.unwrap_or(&placeholder);
     let padded = padded_texture(ctx, wp, geo.hp, chunk * s.cin);
+    let mut last = None;
     let mut n0 = 0;
     while n0 < s.n {
         let nc = chunk.min(s.n - n0);
@@ -1075,11 +1176,17 @@ fn conv_textured(
             pad: o.padding,
             mode: o.mode,
         };
-        pad_transformed(b, x, t, Binding::Texture(&padded), &pass)?;
+        match x {
+            FeatureMap::Buffer(x) => {
+                pad_transformed(b, x, t, Binding::Texture(&padded.view), &pass)?
+            }
+            FeatureMap::Texture(x) => pad_from_texture(b, x, t, &padded.view, &pass)?,
+        }
+        let y = TextureTensor::new(ctx, [nc, s.cout, s.ho, s.wo])?;
         // One dispatch per window of channel blocks cob0 .. cob0 + blocks.
         for cob0 in (0..nblk).step_by(window) {
             let pass = ConvPass {
-                n0,
+                n0: 0,
                 nc,
                 ncob,
                 cob0,
@@ -1091,17 +1198,97 @@ fn conv_textured(
                 &conv,
                 params.bytes(),
                 &[
-                    Binding::Texture(&padded),
+                    Binding::Texture(&padded.view),
                     Binding::TensorRange(&uniform, offset, (UNIFORM_WEIGHTS * 4) as u64),
                     Binding::Tensor(bias_t),
-                    Binding::Tensor(out),
+                    Binding::Texture(y.view()),
                 ],
                 Grid::linear(work_groups(nc, geo.items, pass.blocks)),
             )?;
         }
+        match out {
+            Some(out) => y.copy_into(b, out, n0)?,
+            None => last = Some(y),
+        }
         n0 += nc;
     }
-    Ok(true)
+    Ok(last)
+}
+
+/// `x` `[N, C, H, W]` (f32) copied into a feature-map texture: the texture padding pass with no
+/// padding.
+pub fn texture_from_tensor(b: &mut Batch, x: &Tensor) -> Result<TextureTensor> {
+    x.expect_dtype(DType::F32, "feature map")?;
+    let &[n, c, h, w] = x.shape() else {
+        return Err(GpuError::Shape(format!(
+            "a feature-map texture holds an NCHW tensor, not {:?}",
+            x.shape()
+        )));
+    };
+    let t = TextureTensor::new(b.ctx(), [n, c, h, w])?;
+    let pass = PadPass {
+        c,
+        h,
+        w,
+        hp: h,
+        wp: w.next_multiple_of(4),
+        n0: 0,
+        count: n,
+        pad: Padding::uniform(0),
+        mode: PadMode::Zero,
+    };
+    pad_transformed(
+        b,
+        x,
+        &InputTransform::default(),
+        Binding::Texture(t.view()),
+        &pass,
+    )?;
+    Ok(t)
+}
+
+/// [`pad_transformed`] from a feature-map texture (no residual).
+fn pad_from_texture(
+    b: &mut Batch,
+    x: &TextureTensor,
+    t: &InputTransform,
+    dst: &wgpu::TextureView,
+    pass: &PadPass,
+) -> Result<()> {
+    if t.affine.residual.is_some() {
+        return Err(GpuError::Shape(
+            "a conv input transform on a texture takes no residual".into(),
+        ));
+    }
+    let flags = t.affine.flags_for(x.shape())?;
+    let act = [("ACT", t.affine.act.code() as f64)];
+    let k = b
+        .ctx()
+        .kernel("nn/conv2d_pad_from_texture.wgsl", "pad_from_texture", &act)?;
+    // One invocation per 16 elements of a padded row.
+    let invocations = pass.count * pass.c * pass.hp * pass.wp.div_ceil(16);
+    let mut words = pass.params();
+    words.set_last(invocations);
+    let params = words
+        .u(t.up().trailing_zeros() as usize)
+        .u(flags as usize)
+        .u(t.affine.act.code() as usize)
+        .f(t.affine.eps);
+    let placeholder = b.ctx().placeholder();
+    let [m, v, s, sh, _] = t.affine.bindings(&placeholder).map(Binding::Tensor);
+    b.dispatch_bindings(
+        &k,
+        params.bytes(),
+        &[
+            Binding::Texture(x.view()),
+            m,
+            v,
+            s,
+            sh,
+            Binding::Texture(dst),
+        ],
+        Grid::cover(invocations as u64, 256),
+    )
 }
 
 /// CPU reference.

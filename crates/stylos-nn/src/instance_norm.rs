@@ -6,6 +6,7 @@
 //! the first-order correction, so that a large common offset (values around 100 ± 1) costs no accuracy.
 use stylos_gpu::{Batch, DType, GpuError, Grid, Result, Tensor};
 
+use crate::feature_map::{FeatureMap, Target, TextureTensor, affine_texture, stats_texture};
 use crate::{activation::Activation, params::Params};
 
 /// Mean and biased variance, `[N, C]` per image or `[C]` jointly over the images.
@@ -210,7 +211,17 @@ pub struct ChannelAffine<'a> {
 impl<'a> ChannelAffine<'a> {
     /// The kernels' flag word for an input `x`, after checking every operand's shape.
     pub(crate) fn flags(&self, x: &Tensor) -> Result<u32> {
-        let (n, c, _) = nc_hw(x, "channel affine input")?;
+        nc_hw(x, "channel affine input")?;
+        self.flags_for(x.shape())
+    }
+
+    /// [`flags`](Self::flags) for an input of `shape` (`[N, C, ...]`, f32), held anywhere.
+    pub(crate) fn flags_for(&self, shape: &[usize]) -> Result<u32> {
+        let &[n, c, ..] = shape else {
+            return Err(GpuError::Shape(format!(
+                "channel affine input must be [N, C, ...], got {shape:?}"
+            )));
+        };
         let mut flags = 0;
         // Bits 4..7 mark mean, var, scale, shift as per image-channel.
         for (i, (what, t)) in self.operands().iter().enumerate() {
@@ -229,11 +240,10 @@ impl<'a> ChannelAffine<'a> {
         }
         if let Some(r) = self.residual {
             r.expect_dtype(DType::F32, "residual")?;
-            if r.shape() != x.shape() {
+            if r.shape() != shape {
                 return Err(GpuError::Shape(format!(
-                    "residual {:?} does not match input {:?}",
+                    "residual {:?} does not match input {shape:?}",
                     r.shape(),
-                    x.shape()
                 )));
             }
             flags |= HAS_RESIDUAL;
@@ -263,6 +273,77 @@ impl<'a> ChannelAffine<'a> {
             && self.residual.is_none()
             && self.act == Activation::None
     }
+}
+
+/// [`instance_norm_stats`] of a feature map held in a buffer or a texture.
+pub fn instance_norm_stats_map(b: &mut Batch, x: &FeatureMap, joint: bool) -> Result<NormStats> {
+    match x {
+        FeatureMap::Buffer(t) => instance_norm_stats(b, t, joint),
+        FeatureMap::Texture(t) => stats_texture(b, t, joint),
+    }
+}
+
+/// `act(affine(x)) + residual` of a feature map, as its own pass: a texture stays a texture (when the
+/// residual is one too). `t.residual` must be `None`; the residual is given here.
+pub fn channel_affine_map(
+    b: &mut Batch,
+    x: &FeatureMap,
+    t: &ChannelAffine,
+    residual: Option<&FeatureMap>,
+) -> Result<FeatureMap> {
+    match (x, residual) {
+        (FeatureMap::Texture(x), None) => Ok(FeatureMap::Texture(texture_out(affine_texture(
+            b,
+            x,
+            t,
+            None,
+            Target::Texture,
+        )?)?)),
+        (FeatureMap::Texture(x), Some(FeatureMap::Texture(r))) => Ok(FeatureMap::Texture(
+            texture_out(affine_texture(b, x, t, Some(r), Target::Texture)?)?,
+        )),
+        _ => Ok(FeatureMap::Buffer(channel_affine_to_tensor(
+            b, x, t, residual,
+        )?)),
+    }
+}
+
+/// [`channel_affine_map`] into a buffer.
+pub fn channel_affine_to_tensor(
+    b: &mut Batch,
+    x: &FeatureMap,
+    t: &ChannelAffine,
+    residual: Option<&FeatureMap>,
+) -> Result<Tensor> {
+    if t.residual.is_some() {
+        return Err(GpuError::Shape(
+            "channel_affine_to_tensor takes its residual as an argument".into(),
+        ));
+    }
+    match (x, residual) {
+        (FeatureMap::Texture(x), None | Some(FeatureMap::Texture(_))) => {
+            let r = match residual {
+                Some(FeatureMap::Texture(r)) => Some(r),
+                _ => None,
+            };
+            let out = Tensor::zeros(b.ctx(), x.shape(), DType::F32)?;
+            affine_texture(b, x, t, r, Target::Buffer(&out, 0))?;
+            Ok(out)
+        }
+        _ => {
+            let x = x.to_tensor(b)?;
+            let r = residual.map(|r| r.to_tensor(b)).transpose()?;
+            let t = ChannelAffine {
+                residual: r.as_ref(),
+                ..*t
+            };
+            affine_with(b, &x, &t)
+        }
+    }
+}
+
+fn texture_out(t: Option<TextureTensor>) -> Result<TextureTensor> {
+    t.ok_or_else(|| GpuError::Shape("a texture channel affine returned no texture".into()))
 }
 
 /// Records `act(affine(x)) + residual` as its own pass.

@@ -10,6 +10,7 @@ pub mod channels;
 pub mod conv2d;
 pub mod conv_transpose;
 pub mod elementwise;
+pub mod feature_map;
 pub mod instance_norm;
 pub mod layernorm;
 pub mod linear;

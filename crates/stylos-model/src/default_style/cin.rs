@@ -5,10 +5,11 @@ use std::collections::HashMap;
 
 use stylos_gpu::{Batch, GpuContext, Tensor};
 use stylos_nn::Activation;
-use stylos_nn::conv2d::{Conv2dOptions, InputTransform, conv2d_transformed};
+use stylos_nn::conv2d::{Conv2dOptions, InputTransform, conv2d_map};
+use stylos_nn::feature_map::FeatureMap;
 use stylos_nn::instance_norm::{
-    ChannelAffine, NormStats, channel_affine, combine_stats, instance_norm_stats,
-    instance_norm_stats_weighted_from,
+    ChannelAffine, NormStats, channel_affine_map, channel_affine_to_tensor, combine_stats,
+    instance_norm_stats_map, instance_norm_stats_weighted_from,
 };
 
 use super::{CIN_EPS, Result, StyleError};
@@ -115,13 +116,14 @@ fn pool2(v: &[f32], n: usize, h: usize, w: usize) -> Vec<f32> {
     out
 }
 
-/// Conv outputs of a batch of views held in chunks (`[Nk, C, h, w]` each, in view order) with their
+/// Conv outputs of a batch of views held in chunks (`[Nk, C, h, w]` each, in view order; in buffers or
+/// feature-map textures) with their
 /// conditional-instance-norm statistics (chosen by `mode`), each chunk's γ and β (`[C]`, or `[Nk, C]`
 /// per view) and an activation: normalised on the way into the next conv ([`Normed::conv`]), with no
 /// pass of its own, or on their own ([`Normed::apply`]). Pooled statistics (`Scene`, `Voxel`) are
 /// taken per chunk and merged by weight, so they equal those of one unchunked batch.
 pub(crate) struct Normed {
-    raw: Vec<Tensor>,
+    raw: Vec<FeatureMap>,
     stats: Vec<NormStats>,
     affine: Vec<(Tensor, Tensor)>,
     act: Activation,
@@ -130,7 +132,7 @@ pub(crate) struct Normed {
 impl Normed {
     pub(crate) fn new(
         b: &mut Batch,
-        raw: Vec<Tensor>,
+        raw: Vec<FeatureMap>,
         affine: Vec<(Tensor, Tensor)>,
         mode: &NormMode,
         act: Activation,
@@ -144,13 +146,8 @@ impl Normed {
         })
     }
 
-    /// The normalisation of chunk `k`, with `act` and a residual added after it.
-    fn channel<'a>(
-        &'a self,
-        k: usize,
-        act: Activation,
-        residual: Option<&'a Tensor>,
-    ) -> ChannelAffine<'a> {
+    /// The normalisation of chunk `k`, with `act`.
+    fn channel(&self, k: usize, act: Activation) -> ChannelAffine<'_> {
         let (s, (gamma, beta)) = (&self.stats[k], &self.affine[k]);
         ChannelAffine {
             stats: Some((&s.mean, &s.var)),
@@ -158,26 +155,35 @@ impl Normed {
             shift: Some(beta),
             eps: CIN_EPS,
             act,
-            residual,
+            residual: None,
         }
     }
 
     /// `act(CIN(x))`, plus `residual` (chunks of the same shapes) when given.
-    pub(crate) fn apply(&self, b: &mut Batch, residual: Option<&[Tensor]>) -> Result<Vec<Tensor>> {
-        self.apply_with(b, self.act, residual)
-    }
-
-    /// [`apply`](Self::apply) with another activation.
-    pub(crate) fn apply_with(
+    pub(crate) fn apply(
         &self,
         b: &mut Batch,
-        act: Activation,
-        residual: Option<&[Tensor]>,
-    ) -> Result<Vec<Tensor>> {
+        residual: Option<&[FeatureMap]>,
+    ) -> Result<Vec<FeatureMap>> {
         (0..self.raw.len())
             .map(|k| {
-                let t = self.channel(k, act, residual.map(|r| &r[k]));
-                Ok(channel_affine(b, &self.raw[k], &t)?)
+                let t = self.channel(k, self.act);
+                Ok(channel_affine_map(
+                    b,
+                    &self.raw[k],
+                    &t,
+                    residual.map(|r| &r[k]),
+                )?)
+            })
+            .collect()
+    }
+
+    /// `act(CIN(x))` with another activation, into buffers (a network's output).
+    pub(crate) fn apply_to_tensors(&self, b: &mut Batch, act: Activation) -> Result<Vec<Tensor>> {
+        (0..self.raw.len())
+            .map(|k| {
+                let t = self.channel(k, act);
+                Ok(channel_affine_to_tensor(b, &self.raw[k], &t, None)?)
             })
             .collect()
     }
@@ -191,14 +197,14 @@ impl Normed {
         weight: &Tensor,
         bias: Option<&Tensor>,
         o: &Conv2dOptions,
-    ) -> Result<Vec<Tensor>> {
+    ) -> Result<Vec<FeatureMap>> {
         (0..self.raw.len())
             .map(|k| {
                 let t = InputTransform {
-                    affine: self.channel(k, self.act, None),
+                    affine: self.channel(k, self.act),
                     upsample: up,
                 };
-                Ok(conv2d_transformed(b, &self.raw[k], &t, weight, bias, o)?)
+                Ok(conv2d_map(b, &self.raw[k], Some(&t), weight, bias, o)?)
             })
             .collect()
     }
@@ -207,7 +213,7 @@ impl Normed {
 /// The statistics of every chunk (pooled ones merged over the chunks).
 fn chunk_stats(
     b: &mut Batch,
-    xs: &[Tensor],
+    xs: &[FeatureMap],
     affine: &[(Tensor, Tensor)],
     mode: &NormMode,
 ) -> Result<Vec<NormStats>> {
@@ -241,12 +247,12 @@ fn chunk_stats(
     Ok(match mode {
         NormMode::Image => xs
             .iter()
-            .map(|x| instance_norm_stats(b, x, false))
+            .map(|x| instance_norm_stats_map(b, x, false))
             .collect::<Result<_, _>>()?,
         NormMode::Scene => {
             let mut parts = Vec::new();
             for (x, &(n, h, w)) in xs.iter().zip(&shapes) {
-                parts.push((instance_norm_stats(b, x, true)?, (n * h * w) as f64));
+                parts.push((instance_norm_stats_map(b, x, true)?, (n * h * w) as f64));
             }
             vec![pooled(b, parts)?; xs.len()]
         }
@@ -254,7 +260,8 @@ fn chunk_stats(
             let (mut parts, mut first) = (Vec::new(), 0);
             for (x, &(n, h, w)) in xs.iter().zip(&shapes) {
                 let level = v.level(views, h, w)?;
-                let s = instance_norm_stats_weighted_from(b, x, &v.levels[level], first)?;
+                let x = x.to_tensor(b)?;
+                let s = instance_norm_stats_weighted_from(b, &x, &v.levels[level], first)?;
                 let weight = v.view_sums[level][first..first + n].iter().sum();
                 parts.push((s, weight));
                 first += n;

@@ -3,7 +3,8 @@
 //! conditional instance norm whose γ and β are the style mix times per-layer tables `[26, C]`.
 use stylos_gpu::{Batch, GpuContext, Tensor};
 use stylos_nn::Activation;
-use stylos_nn::conv2d::{Conv2dOptions, InputTransform, PadMode, conv2d, conv2d_transformed};
+use stylos_nn::conv2d::{Conv2dOptions, InputTransform, PadMode, conv2d_map};
+use stylos_nn::feature_map::FeatureMap;
 use stylos_nn::linear::{LinearOptions, linear};
 use stylos_nn::weights::WeightFile;
 
@@ -212,7 +213,7 @@ impl MultiStyle26 {
                 Conv2dOptions::new(stride, k / 2).with_mode(PadMode::Reflect),
             )
         };
-        let norm = |b: &mut Batch, i: usize, h: Vec<Tensor>, act| -> Result<Normed> {
+        let norm = |b: &mut Batch, i: usize, h: Vec<FeatureMap>, act| -> Result<Normed> {
             let affine = params
                 .iter()
                 .zip(&sizes)
@@ -222,7 +223,9 @@ impl MultiStyle26 {
         };
         let relu = Activation::Relu;
         let (w, o) = layer(0);
-        let h = each(chunks, |x| Ok(conv2d(b, x, w, None, &o)?))?;
+        let h = each(chunks, |x| {
+            Ok(conv2d_map(b, &x.clone().into(), None, w, None, &o)?)
+        })?;
         let mut h = norm(b, 0, h, relu)?;
         for i in 1..3 {
             let (w, o) = layer(i);
@@ -233,7 +236,7 @@ impl MultiStyle26 {
         for r in 0..6 {
             let (i0, i1) = (3 + 2 * r, 4 + 2 * r);
             let (w, o) = layer(i0);
-            let y = each(&x, |x| Ok(conv2d(b, x, w, None, &o)?))?;
+            let y = each(&x, |x| Ok(conv2d_map(b, x, None, w, None, &o)?))?;
             let h = norm(b, i0, y, relu)?;
             let (w, o) = layer(i1);
             let y = h.conv(b, 1, w, None, &o)?;
@@ -244,14 +247,14 @@ impl MultiStyle26 {
             upsample: 2,
             ..Default::default()
         };
-        let y = each(&x, |x| Ok(conv2d_transformed(b, x, &t, w, None, &o)?))?;
+        let y = each(&x, |x| Ok(conv2d_map(b, x, Some(&t), w, None, &o)?))?;
         let h = norm(b, 15, y, relu)?;
         let (w, o) = layer(16);
         let y = h.conv(b, 2, w, None, &o)?;
         let h = norm(b, 16, y, relu)?;
         let (w, o) = layer(17);
         let y = h.conv(b, 1, w, None, &o)?;
-        norm(b, 17, y, Activation::Sigmoid)?.apply(b, None)
+        norm(b, 17, y, Activation::Sigmoid)?.apply_to_tensors(b, Activation::Sigmoid)
     }
 
     /// How many views of `h × w` (padded size) one chunk may hold: the widest activation (32

@@ -6,7 +6,8 @@ use std::ops::Range;
 
 use stylos_gpu::{Batch, GpuContext, Tensor};
 use stylos_nn::Activation;
-use stylos_nn::conv2d::{Conv2dOptions, InputTransform, PadMode, conv2d, conv2d_transformed};
+use stylos_nn::conv2d::{Conv2dOptions, InputTransform, PadMode, conv2d_map};
+use stylos_nn::feature_map::FeatureMap;
 use stylos_nn::linear::{LinearOptions, linear};
 use stylos_nn::weights::WeightFile;
 
@@ -252,6 +253,7 @@ impl StyleTransformer {
         mode: &NormMode,
         mut trace: Option<&mut Vec<(String, Tensor)>>,
     ) -> Result<Vec<Tensor>> {
+        let is_traced = trace.is_some();
         let sizes = chunks
             .iter()
             .map(|c| check_content(c, "style transformer"))
@@ -263,18 +265,19 @@ impl StyleTransformer {
                 params.len()
             )));
         }
-        let traced = trace.is_some();
-        let mut keep = |name: &str, t: &[Tensor]| {
+        // Intermediates are copied out to buffers only when traced.
+        let mut keep = |b: &mut Batch, name: &str, t: &[FeatureMap]| -> Result<()> {
             if let Some(v) = trace.as_deref_mut() {
-                v.push((name.to_string(), t[0].clone()));
+                v.push((name.to_string(), t[0].to_tensor(b)?));
             }
+            Ok(())
         };
         let reflect = |stride, pad| Conv2dOptions::new(stride, pad).with_mode(PadMode::Reflect);
         let relu = Activation::Relu;
-        let conv = |b: &mut Batch, xs: &[Tensor], w, bias, o: &Conv2dOptions| {
-            each(xs, |x| Ok(conv2d(b, x, w, bias, o)?))
+        let conv = |b: &mut Batch, xs: &[FeatureMap], w, bias, o: &Conv2dOptions| {
+            each(xs, |x| Ok(conv2d_map(b, x, None, w, bias, o)?))
         };
-        let mut x = chunks.to_vec();
+        let mut x: Vec<FeatureMap> = chunks.iter().cloned().map(FeatureMap::from).collect();
         for (i, (w, bias)) in self.contract.iter().enumerate() {
             let (stride, pad) = if i == 0 { (1, 4) } else { (2, 1) };
             x = conv(
@@ -285,14 +288,14 @@ impl StyleTransformer {
                 &reflect(stride, pad).with_activation(relu),
             )?;
             if i != 1 {
-                keep(&format!("contract{}_relu", i + 1), &x);
+                keep(b, &format!("contract{}_relu", i + 1), &x)?;
             }
         }
         // Each CIN is taken inside the next conv's padding pass where one follows (with the
         // upsampling before it), and a residual add with the CIN that precedes it: no pass of their
         // own. Traced intermediates are computed besides.
         let mut layer = 0;
-        let mut norm = |b: &mut Batch, x: Vec<Tensor>, act| -> Result<Normed> {
+        let mut norm = |b: &mut Batch, x: Vec<FeatureMap>, act| -> Result<Normed> {
             let affine = params
                 .iter()
                 .zip(&sizes)
@@ -304,41 +307,49 @@ impl StyleTransformer {
         for (r, (w1, w2)) in self.res.iter().enumerate() {
             let h = conv(b, &x, w1, None, &reflect(1, 1))?;
             if r == 0 {
-                keep("res1_conv1_conv", &h);
+                keep(b, "res1_conv1_conv", &h)?;
             }
             let h = norm(b, h, relu)?;
-            if r == 0 && traced {
-                keep("res1_conv1_cin_relu", &h.apply(b, None)?);
+            if r == 0 && is_traced {
+                let y = h.apply(b, None)?;
+                keep(b, "res1_conv1_cin_relu", &y)?;
             }
             let h = h.conv(b, 1, w2, None, &reflect(1, 1))?;
             x = norm(b, h, Activation::None)?.apply(b, Some(&x))?;
         }
-        keep("residual_stack_out", &x);
-        let up = |b: &mut Batch, xs: &[Tensor], w| {
-            let t = InputTransform {
-                upsample: 2,
-                ..Default::default()
-            };
-            each(xs, |x| {
-                Ok(conv2d_transformed(b, x, &t, w, None, &reflect(1, 1))?)
-            })
+        keep(b, "residual_stack_out", &x)?;
+        let t = InputTransform {
+            upsample: 2,
+            ..Default::default()
         };
-        let h = up(b, &x, &self.expand[0])?;
+        let h = each(&x, |x| {
+            Ok(conv2d_map(
+                b,
+                x,
+                Some(&t),
+                &self.expand[0],
+                None,
+                &reflect(1, 1),
+            )?)
+        })?;
         let h = norm(b, h, relu)?;
-        if traced {
-            keep("expand1_cin_relu", &h.apply(b, None)?);
+        if is_traced {
+            let y = h.apply(b, None)?;
+            keep(b, "expand1_cin_relu", &y)?;
         }
         let h = h.conv(b, 2, &self.expand[1], None, &reflect(1, 1))?;
         let h = norm(b, h, relu)?;
-        if traced {
-            keep("expand2_cin_relu", &h.apply(b, None)?);
+        if is_traced {
+            let y = h.apply(b, None)?;
+            keep(b, "expand2_cin_relu", &y)?;
         }
         let h = h.conv(b, 1, &self.expand[2], None, &reflect(1, 4))?;
         let logits = norm(b, h, Activation::None)?;
-        if traced {
-            keep("expand3_cin_presigmoid", &logits.apply(b, None)?);
+        if is_traced {
+            let y = logits.apply(b, None)?;
+            keep(b, "expand3_cin_presigmoid", &y)?;
         }
-        logits.apply_with(b, Activation::Sigmoid, None)
+        logits.apply_to_tensors(b, Activation::Sigmoid)
     }
 
     /// How many views of `h × w` (padded size) one chunk may hold: the largest activation (16
@@ -349,10 +360,7 @@ impl StyleTransformer {
 }
 
 /// `f` applied to every chunk.
-pub(crate) fn each(
-    xs: &[Tensor],
-    mut f: impl FnMut(&Tensor) -> Result<Tensor>,
-) -> Result<Vec<Tensor>> {
+pub(crate) fn each<T, U>(xs: &[T], mut f: impl FnMut(&T) -> Result<U>) -> Result<Vec<U>> {
     xs.iter().map(&mut f).collect()
 }
 

@@ -1,0 +1,459 @@
+//! Feature maps held in 3-D textures. CPU drivers (lavapipe) gather texel fetches into vectors but
+//! load storage buffers one lane at a time, so on CPU adapters the conv kernels write their outputs to
+//! textures and the passes that read them (the next conv's padding, instance-norm statistics,
+//! residual adds) fetch texels. Texel `(x4, y, n·C + c)` holds columns `4·x4 .. 4·x4 + 3` of row `y` of
+//! channel `c` of image `n`; columns past the width are undefined.
+use std::sync::Arc;
+
+use stylos_gpu::{
+    Batch, Binding, DType, GpuContext, GpuError, Grid, PooledTexture, Result, Tensor,
+};
+
+use crate::instance_norm::ChannelAffine;
+use crate::params::Params;
+
+/// An `[N, C, H, W]` f32 feature map in a 3-D rgba32float texture (see the module docs).
+#[derive(Clone, Debug)]
+pub struct TextureTensor {
+    texture: Arc<PooledTexture>,
+    shape: [usize; 4],
+}
+
+impl TextureTensor {
+    /// Whether a feature map of `shape` fits one texture on this adapter.
+    pub fn fits(ctx: &GpuContext, shape: [usize; 4]) -> bool {
+        let max = ctx.limits.max_texture_dimension_3d as usize;
+        let [n, c, h, w] = shape;
+        n * c <= max && h <= max && w.div_ceil(4) <= max && n * c * h * w > 0
+    }
+
+    /// An uninitialised feature map of `shape`.
+    pub fn new(ctx: &GpuContext, shape: [usize; 4]) -> Result<Self> {
+        if !Self::fits(ctx, shape) {
+            return Err(GpuError::Shape(format!(
+                "a feature map of {shape:?} does not fit a texture on this adapter"
+            )));
+        }
+        let [n, c, h, w] = shape;
+        let texture = ctx.texture_3d([w.div_ceil(4) as u32, h as u32, (n * c) as u32]);
+        Ok(Self { texture, shape })
+    }
+
+    pub fn shape(&self) -> &[usize] {
+        &self.shape
+    }
+
+    pub fn view(&self) -> &wgpu::TextureView {
+        &self.texture.view
+    }
+
+    /// The values in an `[N, C, H, W]` buffer.
+    pub fn to_tensor(&self, b: &mut Batch) -> Result<Tensor> {
+        let out = Tensor::zeros(b.ctx(), &self.shape, DType::F32)?;
+        self.copy_into(b, &out, 0)?;
+        Ok(out)
+    }
+
+    /// Copies the values into images `n0 ..` of `out` (`[≥ n0 + N, C, H, W]`).
+    pub(crate) fn copy_into(&self, b: &mut Batch, out: &Tensor, n0: usize) -> Result<()> {
+        let [n, c, ..] = self.shape;
+        if out.shape().len() != 4 || out.shape()[1..] != self.shape[1..] || out.shape()[0] < n0 + n
+        {
+            return Err(GpuError::Shape(format!(
+                "cannot copy a {:?} feature map into images {n0}.. of {:?}",
+                self.shape,
+                out.shape()
+            )));
+        }
+        let t = ChannelAffine::default();
+        affine_texture(b, self, &t, None, Target::Buffer(out, n0 * c))?;
+        Ok(())
+    }
+}
+
+/// Where a feature map is held.
+#[derive(Clone, Debug)]
+pub enum FeatureMap {
+    Buffer(Tensor),
+    Texture(TextureTensor),
+}
+
+impl From<Tensor> for FeatureMap {
+    fn from(t: Tensor) -> Self {
+        FeatureMap::Buffer(t)
+    }
+}
+
+impl FeatureMap {
+    pub fn shape(&self) -> &[usize] {
+        match self {
+            FeatureMap::Buffer(t) => t.shape(),
+            FeatureMap::Texture(t) => t.shape(),
+        }
+    }
+
+    /// The values in a buffer: the tensor itself, or a copy out of the texture.
+    pub fn to_tensor(&self, b: &mut Batch) -> Result<Tensor> {
+        match self {
+            FeatureMap::Buffer(t) => Ok(t.clone()),
+            FeatureMap::Texture(t) => t.to_tensor(b),
+        }
+    }
+}
+
+/// What [`affine_texture`] writes.
+pub(crate) enum Target<'a> {
+    /// A new feature-map texture of the input's shape.
+    Texture,
+    /// Planes `plane0 ..` of a buffer.
+    Buffer(&'a Tensor, usize),
+}
+
+/// `act(affine(x)) + residual` of a feature-map texture (`t.residual` must be `None`; the residual
+/// comes as a texture). Returns the new texture for [`Target::Texture`].
+pub(crate) fn affine_texture(
+    b: &mut Batch,
+    x: &TextureTensor,
+    t: &ChannelAffine,
+    residual: Option<&TextureTensor>,
+    target: Target,
+) -> Result<Option<TextureTensor>> {
+    if t.residual.is_some() {
+        return Err(GpuError::Shape(
+            "a texture channel affine takes its residual as a texture".into(),
+        ));
+    }
+    let flags = t.flags_for(x.shape())?;
+    if let Some(r) = residual
+        && r.shape() != x.shape()
+    {
+        return Err(GpuError::Shape(format!(
+            "residual {:?} does not match input {:?}",
+            r.shape(),
+            x.shape()
+        )));
+    }
+    let [n, c, h, w] = x.shape;
+    let planes = n * c;
+    let chunks = (h * w.div_ceil(4)).div_ceil(1024);
+    let params = Params::new()
+        .u(c)
+        .u(h)
+        .u(w)
+        .u(chunks)
+        .u(planes)
+        .u(flags as usize)
+        .f(t.eps)
+        .u(match target {
+            Target::Buffer(_, plane0) => plane0,
+            Target::Texture => 0,
+        });
+    let constants = [
+        ("ACT", t.act.code() as f64),
+        ("RESIDUAL", residual.is_some() as u8 as f64),
+    ];
+    let entry = match target {
+        Target::Texture => "affine_to_texture",
+        Target::Buffer(..) if w.is_multiple_of(4) => "affine_to_buffer4",
+        Target::Buffer(..) => "affine_to_buffer",
+    };
+    let k = b
+        .ctx()
+        .kernel("nn/channel_affine_texture.wgsl", entry, &constants)?;
+    let placeholder = b.ctx().placeholder();
+    let [m, v, s, sh, _] = t.bindings(&placeholder).map(Binding::Tensor);
+    // Without a residual the input stands in for it (the kernel does not read it).
+    let r = Binding::Texture(residual.unwrap_or(x).view());
+    let out = match target {
+        Target::Texture => Some(TextureTensor::new(b.ctx(), x.shape)?),
+        Target::Buffer(..) => None,
+    };
+    let x = Binding::Texture(x.view());
+    let bindings = match (&target, &out) {
+        (Target::Texture, Some(o)) => vec![x, m, v, s, sh, Binding::Texture(o.view()), r],
+        (Target::Buffer(dst, _), _) if w.is_multiple_of(4) => {
+            vec![x, m, v, s, sh, Binding::Unused, r, Binding::Tensor(dst)]
+        }
+        (Target::Buffer(dst, _), _) => vec![
+            x,
+            m,
+            v,
+            s,
+            sh,
+            Binding::Unused,
+            r,
+            Binding::Unused,
+            Binding::Tensor(dst),
+        ],
+        (Target::Texture, None) => unreachable!("a texture target has its texture"),
+    };
+    b.dispatch_bindings(
+        &k,
+        params.bytes(),
+        &bindings,
+        Grid::linear((planes * chunks) as u64),
+    )?;
+    Ok(out)
+}
+
+/// Mean and biased variance per plane (`[N, C]`), or with `joint` per channel over the images (`[C]`),
+/// of a feature-map texture.
+pub(crate) fn stats_texture(
+    b: &mut Batch,
+    x: &TextureTensor,
+    joint: bool,
+) -> Result<crate::instance_norm::NormStats> {
+    let [n, c, h, w] = x.shape;
+    let (shape, segs): (Vec<usize>, usize) = if joint { (vec![c], n) } else { (vec![n, c], 1) };
+    let groups = shape.iter().product::<usize>();
+    let mean = Tensor::zeros(b.ctx(), &shape, DType::F32)?;
+    let var = Tensor::zeros(b.ctx(), &shape, DType::F32)?;
+    let k = b
+        .ctx()
+        .kernel("nn/instance_norm_stats_texture.wgsl", "stats_texture", &[])?;
+    let params = Params::new().u(c).u(h).u(w).u(segs).u(groups);
+    b.dispatch_bindings(
+        &k,
+        params.bytes(),
+        &[
+            Binding::Texture(x.view()),
+            Binding::Tensor(&mean),
+            Binding::Tensor(&var),
+        ],
+        Grid::linear(groups as u64),
+    )?;
+    Ok(crate::instance_norm::NormStats { mean, var })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Activation;
+    use crate::conv2d::{
+        Conv2dOptions, InputTransform, PadMode, conv2d_map, cpu as conv_cpu, texture_from_tensor,
+    };
+    use crate::instance_norm::{
+        channel_affine_map, channel_affine_to_tensor, cpu as norm_cpu, instance_norm_stats_map,
+    };
+    use crate::testing::*;
+
+    /// Whether this adapter takes the texture kernels (CPU adapters with 8-lane subgroups).
+    fn textured(ctx: &GpuContext) -> bool {
+        ctx.adapter_info.device_type == wgpu::DeviceType::Cpu
+            && ctx.caps.subgroups
+            && ctx.caps.subgroup_min_size >= 8
+    }
+
+    #[test]
+    fn feature_map_textures_match_the_cpu_reference() {
+        // A conv on a texture input through each texture kernel (3×3, 9×9 with 8 and 4 channels per
+        // block, 3×3 stride 2), with a pending normalisation, activation and upsampling, reflect and
+        // zero padding, widths that leave a partial last texel; then statistics, a residual add and
+        // the copies out, against the CPU ops.
+        let ctx = test_ctx();
+        let mut r = rng(91);
+        let rf = PadMode::Reflect;
+        // (input, cout, kernel side, options, upsampling, activation)
+        type Case = ([usize; 4], usize, usize, Conv2dOptions, usize, Activation);
+        let cases: [Case; 6] = [
+            (
+                [2, 8, 16, 30],
+                8,
+                3,
+                Conv2dOptions::new(1, 1).with_mode(rf),
+                1,
+                Activation::Relu,
+            ),
+            (
+                [1, 4, 8, 13],
+                8,
+                3,
+                Conv2dOptions::new(1, 1).with_mode(rf),
+                2,
+                Activation::Relu,
+            ),
+            (
+                [1, 3, 16, 40],
+                8,
+                9,
+                Conv2dOptions::new(1, 4).with_mode(rf),
+                1,
+                Activation::None,
+            ),
+            (
+                [1, 8, 16, 36],
+                3,
+                9,
+                Conv2dOptions::new(1, 4).with_mode(rf),
+                1,
+                Activation::Relu,
+            ),
+            (
+                [1, 8, 16, 22],
+                16,
+                3,
+                Conv2dOptions::new(2, 1).with_mode(rf),
+                1,
+                Activation::Relu,
+            ),
+            (
+                [1, 4, 16, 17],
+                4,
+                3,
+                Conv2dOptions::new(1, 1),
+                1,
+                Activation::Relu,
+            ),
+        ];
+        let mut b = Batch::new(&ctx);
+        let mut pending: Vec<(Tensor, Vec<f32>, String, f32)> = Vec::new();
+        for (xs, cout, k, o, up, act) in cases {
+            let [n, c, h, w] = xs;
+            let what = format!("{xs:?} k{k} up {up} {o:?}");
+            let xv = random_vec(&mut r, n * c * h * w, 1.0);
+            let wv = random_vec(&mut r, cout * c * k * k, 0.3);
+            let scale: Vec<f32> = random_vec(&mut r, c, 0.5).iter().map(|v| v + 1.0).collect();
+            let shift = random_vec(&mut r, c, 0.5);
+            let (mean, var) = norm_cpu::stats(&xv, n, c, false);
+            let t = |v: &[f32], s: &[usize]| Tensor::from_f32(&ctx, s, v).unwrap();
+            let (xt, wt) = (t(&xv, &xs), t(&wv, &[cout, c, k, k]));
+            let (mt, vt, st, bt) = (
+                t(&mean, &[n, c]),
+                t(&var, &[n, c]),
+                t(&scale, &[c]),
+                t(&shift, &[c]),
+            );
+            let x = FeatureMap::Texture(texture_from_tensor(&mut b, &xt).unwrap());
+            let transform = InputTransform {
+                affine: ChannelAffine {
+                    stats: Some((&mt, &vt)),
+                    scale: Some(&st),
+                    shift: Some(&bt),
+                    eps: 1e-5,
+                    act,
+                    residual: None,
+                },
+                upsample: up,
+            };
+            let y = conv2d_map(&mut b, &x, Some(&transform), &wt, None, &o).unwrap();
+            assert_eq!(
+                matches!(y, FeatureMap::Texture(_)),
+                textured(&ctx),
+                "{what}: texture output"
+            );
+            let tx = norm_cpu::affine(
+                &xv,
+                n,
+                c,
+                Some((&mean, &var)),
+                Some(&scale),
+                Some(&shift),
+                1e-5,
+                act,
+            );
+            let upsampled = crate::resize::cpu::upsample_nearest(&tx, (h, w), up);
+            let want = conv_cpu::conv2d(
+                &upsampled,
+                [n, c, h * up, w * up],
+                &wv,
+                [cout, c, k, k],
+                None,
+                &o,
+            );
+            let (ym, yv) = norm_cpu::stats(&want, n, cout, false);
+            let (jm, jv) = norm_cpu::stats(&want, n, cout, true);
+            let stats = instance_norm_stats_map(&mut b, &y, false).unwrap();
+            let joint = instance_norm_stats_map(&mut b, &y, true).unwrap();
+            // A residual add of the normalised output to itself, kept in a texture, then copied out;
+            // and the same straight into a buffer.
+            let norm = ChannelAffine {
+                stats: Some((&stats.mean, &stats.var)),
+                eps: 1e-5,
+                act: Activation::Relu,
+                ..Default::default()
+            };
+            let summed = channel_affine_map(&mut b, &y, &norm, Some(&y)).unwrap();
+            let direct = channel_affine_to_tensor(&mut b, &y, &norm, Some(&y)).unwrap();
+            let normed = norm_cpu::affine(
+                &want,
+                n,
+                cout,
+                Some((&ym, &yv)),
+                None,
+                None,
+                1e-5,
+                Activation::Relu,
+            );
+            let want_sum: Vec<f32> = normed.iter().zip(&want).map(|(a, b)| a + b).collect();
+            pending.push((
+                y.to_tensor(&mut b).unwrap(),
+                want,
+                format!("{what}: conv"),
+                1e-4,
+            ));
+            pending.push((stats.mean, ym, format!("{what}: means"), 1e-4));
+            pending.push((stats.var, yv, format!("{what}: variances"), 1e-4));
+            pending.push((joint.mean, jm, format!("{what}: joint means"), 1e-4));
+            pending.push((joint.var, jv, format!("{what}: joint variances"), 1e-4));
+            pending.push((
+                summed.to_tensor(&mut b).unwrap(),
+                want_sum.clone(),
+                format!("{what}: residual add"),
+                2e-4,
+            ));
+            pending.push((
+                direct,
+                want_sum,
+                format!("{what}: residual add into a buffer"),
+                2e-4,
+            ));
+        }
+        b.submit().unwrap();
+        let outs: Vec<&Tensor> = pending.iter().map(|p| &p.0).collect();
+        let got = ctx.read_all(&outs).unwrap();
+        for (g, (_, want, what, tol)) in got.iter().zip(&pending) {
+            assert_close(g, want, *tol, *tol, what);
+        }
+    }
+
+    #[test]
+    fn texture_round_trip_keeps_every_value() {
+        let ctx = test_ctx();
+        let mut r = rng(5);
+        for shape in [[1, 1, 1, 1], [2, 3, 5, 7], [1, 2, 4, 8]] {
+            let v = random_vec(&mut r, shape.iter().product(), 10.0);
+            let x = Tensor::from_f32(&ctx, &shape, &v).unwrap();
+            let mut b = Batch::new(&ctx);
+            let y = texture_from_tensor(&mut b, &x)
+                .unwrap()
+                .to_tensor(&mut b)
+                .unwrap();
+            b.submit().unwrap();
+            assert_eq!(y.to_f32_vec(&ctx).unwrap(), v, "{shape:?}");
+        }
+        // Statistics of values far from zero (100 ± 1) keep their accuracy: sums about a shift.
+        let (n, c, h, w) = (2, 3, 9, 11);
+        let v: Vec<f32> = random_vec(&mut r, n * c * h * w, 1.0)
+            .iter()
+            .map(|x| x + 100.0)
+            .collect();
+        let x = Tensor::from_f32(&ctx, &[n, c, h, w], &v).unwrap();
+        let mut b = Batch::new(&ctx);
+        let x = FeatureMap::Texture(texture_from_tensor(&mut b, &x).unwrap());
+        let s = crate::instance_norm::instance_norm_stats_map(&mut b, &x, false).unwrap();
+        let j = crate::instance_norm::instance_norm_stats_map(&mut b, &x, true).unwrap();
+        b.submit().unwrap();
+        let got = ctx.read_all(&[&s.mean, &s.var, &j.mean, &j.var]).unwrap();
+        let (m, var) = crate::instance_norm::cpu::stats(&v, n, c, false);
+        let (jm, jv) = crate::instance_norm::cpu::stats(&v, n, c, true);
+        assert_close(&got[0], &m, 1e-4, 1e-6, "means about 100");
+        assert_close(&got[1], &var, 1e-4, 1e-3, "variances about 100");
+        assert_close(&got[2], &jm, 1e-4, 1e-6, "joint means about 100");
+        assert_close(&got[3], &jv, 1e-4, 1e-3, "joint variances about 100");
+
+        let mut b = Batch::new(&ctx);
+        let bad = Tensor::zeros(&ctx, &[2, 3], DType::F32).unwrap();
+        assert!(texture_from_tensor(&mut b, &bad).is_err());
+        assert!(TextureTensor::new(&ctx, [0, 1, 1, 1]).is_err());
+    }
+}
