@@ -13,7 +13,7 @@ pub struct PooledTexture {
 }
 
 /// Free textures beyond this many are released.
-const KEEP: usize = 64;
+const KEEP: usize = 256;
 
 #[derive(Default)]
 pub(crate) struct TexturePool(Mutex<Vec<Arc<PooledTexture>>>);

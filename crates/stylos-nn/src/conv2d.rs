@@ -1097,6 +1097,52 @@ fn padded_texture(
     ctx.texture_3d([wp.div_ceil(4) as u32, hp as u32, planes as u32])
 }
 
+/// Planes the fused kernels' uniform block of input factors holds (16 KiB of vec4s).
+const FUSED_PLANES: usize = 1024;
+
+/// The fused texture kernel (file, entry) that reads this conv's window straight from a feature-map
+/// texture (nn/common/conv_window.wgsl), where there is one: 3×3 stride 1 (input upsampled or not)
+/// and stride 2 with pad 1, 9×9 with pad 4, zero or reflect.
+fn fused_kernel(kind: Padded, s: &Shape, o: &Conv2dOptions, up: usize) -> Option<(&'static str, String)> {
+    let pad = o.padding;
+    let uniform = |p: usize| pad == Padding::uniform(p);
+    let planes_fit = s.n * s.cin <= FUSED_PLANES;
+    match kind {
+        Padded::Tiled3x3 if uniform(1) && planes_fit => {
+            Some(("nn/conv2d_3x3_fused.wgsl", "conv3x3_fused".into()))
+        }
+        Padded::Blocked if uniform(1) && up == 1 && planes_fit => {
+            Some(("nn/conv2d_s2_fused.wgsl", "conv_s2_fused".into()))
+        }
+        Padded::Row9 if uniform(4) && up == 1 && planes_fit => Some((
+            "nn/conv2d_row9_fused.wgsl",
+            format!("conv_row9_m{}_fused", row9_block(s.cout / o.groups).0),
+        )),
+        _ => None,
+    }
+}
+
+/// (m, a, b, 0) per input plane of the transform `t` for the fused kernels, in a tensor that binds as
+/// their uniform block.
+fn input_factors(b: &mut Batch, t: &ChannelAffine, shape: &[usize]) -> Result<Tensor> {
+    let flags = t.flags_for(shape)?;
+    let (c, planes) = (shape[1], shape[0] * shape[1]);
+    let out = Tensor::zeros(b.ctx(), &[FUSED_PLANES, 4], DType::F32)?;
+    let k = b
+        .ctx()
+        .kernel("nn/conv_input_factors.wgsl", "input_factors", &[])?;
+    let params = Params::new().u(c).u(planes).u(flags as usize).f(t.eps);
+    let placeholder = b.ctx().placeholder();
+    let [m, v, s, sh, _] = t.bindings(&placeholder);
+    b.dispatch(
+        &k,
+        params.bytes(),
+        &[&out, m, v, s, sh],
+        Grid::cover(planes as u64, 64),
+    )?;
+    Ok(out)
+}
+
 /// [`conv_padded`] for CPU adapters: the padded copy goes to a texture and the packed weights to a
 /// uniform block, so the conv's loads are gathers instead of one-lane-at-a-time storage loads, and the
 /// output goes to a feature-map texture per chunk of images. With `out`, each chunk is copied into it
@@ -1147,6 +1193,64 @@ fn conv_textured(
     };
     let uniform = pack_weights(b, weight, o.groups, m, uniform_len)?;
     let act = act_constant(o.activation);
+    let identity = InputTransform::default();
+    let t = transform.unwrap_or(&identity);
+    if let FeatureMap::Texture(x) = x
+        && t.affine.residual.is_none()
+        && let Some((file, entry)) = fused_kernel(kind, s, o, t.up())
+    {
+        let constants = [
+            act[0],
+            ("ACT_IN", t.affine.act.code() as f64),
+            ("UP", t.up().trailing_zeros() as f64),
+        ];
+        let conv = ctx.kernel(file, &entry, &constants)?;
+        let factors = input_factors(b, &t.affine, x.shape())?;
+        let source = Params::new()
+            .u(s.h)
+            .u(s.w)
+            .u(x.shape()[3].div_ceil(4))
+            .u((o.mode == PadMode::Reflect) as usize)
+            .u(o.padding.top)
+            .u(o.padding.left)
+            .u(0)
+            .u(0);
+        let source = Tensor::from_u32(ctx, &[8], bytemuck::cast_slice(source.bytes()))?;
+        let placeholder = ctx.placeholder();
+        let bias_t = bias.unwrap_or(&placeholder);
+        let y = TextureTensor::new(ctx, [s.n, s.cout, s.ho, s.wo])?;
+        for cob0 in (0..nblk).step_by(window) {
+            let pass = ConvPass {
+                n0: 0,
+                nc: s.n,
+                ncob,
+                cob0,
+                blocks: window.min(nblk - cob0),
+            };
+            let params = padded_conv_params(kind, s, o, geo, wp, &pass, bias.is_some());
+            let offset = (cob0 * block_len * 4) as u64;
+            b.dispatch_bindings(
+                &conv,
+                params.bytes(),
+                &[
+                    Binding::Texture(x.view()),
+                    Binding::TensorRange(&uniform, offset, (UNIFORM_WEIGHTS * 4) as u64),
+                    Binding::Tensor(bias_t),
+                    Binding::Texture(y.view()),
+                    Binding::Tensor(&source),
+                    Binding::Tensor(&factors),
+                ],
+                Grid::linear(work_groups(s.n, geo.items, pass.blocks)),
+            )?;
+        }
+        return match out {
+            Some(out) => {
+                y.copy_into(b, out, 0)?;
+                Ok(None)
+            }
+            None => Ok(Some(y)),
+        };
+    }
     let conv = match kind {
         Padded::Tiled3x3 => ctx.kernel("nn/conv2d_3x3_texture.wgsl", "conv3x3_texture", &act)?,
         Padded::Blocked => ctx.kernel("nn/conv2d_s2_texture.wgsl", "conv_s2_texture", &act)?,
@@ -1156,8 +1260,6 @@ fn conv_textured(
             &act,
         )?,
     };
-    let identity = InputTransform::default();
-    let t = transform.unwrap_or(&identity);
     let placeholder = ctx.placeholder();
     let bias_t = bias.unwrap_or(&placeholder);
     let padded = padded_texture(ctx, wp, geo.hp, chunk * s.cin);
