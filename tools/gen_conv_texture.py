@@ -15,7 +15,7 @@ import re
 import sys
 from pathlib import Path
 
-from wgsl_order import group_by_accumulator
+from wgsl_order import group_by_accumulator, interleaved
 
 NN = Path(__file__).resolve().parent.parent / "shaders" / "nn"
 
@@ -205,17 +205,16 @@ def stride2() -> str:
         lines.append(f"            let r{k} = t{k // 4}.{'xyzw'[k % 4]};")
     for t in range(3 * m // 8):
         lines.append(f"            let s{t} = wf[(wi + {8 * t}u) >> 2u][(wi + {8 * t}u) & 3u];")
-    # Multiply-adds grouped by accumulator (see accumulator_major).
+    # Multiply-adds grouped by accumulator pairs (see wgsl_order.interleaved).
     for kx in range(3):
         lines.append(f"            let v{kx}_0 = vec4f(r{kx}, r{2 + kx}, r{4 + kx}, r{6 + kx});")
         lines.append(f"            let v{kx}_1 = vec4f(r{8 + kx}, r{10 + kx}, r{12 + kx}, r{14 + kx});")
         for c in range(m):
             k = kx * m + c
             lines.append(f"            let w{kx}_{c} = vec4f(subgroupBroadcast(s{k // 8}, {k % 8}u));")
-    for c in range(m):
-        for j in range(2):
-            for kx in range(3):
-                lines.append(f"            a{c}_{j} = fma(w{kx}_{c}, v{kx}_{j}, a{c}_{j});")
+    fmas = {f"a{c}_{j}": [f"            a{c}_{j} = fma(w{kx}_{c}, v{kx}_{j}, a{c}_{j});" for kx in range(3)]
+            for j in range(2) for c in range(m)}
+    lines += interleaved(fmas)
     lines += [
         f"            wi += {3 * m}u;",
         "        }",

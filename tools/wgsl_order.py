@@ -7,6 +7,28 @@ lavapipe this took the 3x3 conv from 10.5 to 6.5 ms on the style residual shape.
 """
 import re
 
+# Accumulators that read the same inputs are issued in pairs, their multiply-adds alternating: each
+# input then serves two multiply-adds while both accumulators (8 SIMD registers for two vec4s) stay in
+# registers, where one accumulator at a time reloads every input once per multiply-add.
+PAIR = 2
+
+
+def interleaved(fmas: dict) -> list:
+    """The multiply-adds of `fmas` (accumulator -> its lines in order), accumulators that read the same
+    sequence of inputs (the second fma operand) issued PAIR at a time with their lines alternating."""
+    groups: dict = {}
+    for acc, lines in fmas.items():
+        key = tuple(re.match(r" *\S+ = fma\([^,]+, ([^,]+),", line).group(1) for line in lines)
+        groups.setdefault(key, []).append(lines)
+    out = []
+    for members in groups.values():
+        for i in range(0, len(members), PAIR):
+            chunk = members[i:i + PAIR]
+            for step in zip(*chunk):
+                out.extend(step)
+            assert len({len(m) for m in chunk}) == 1
+    return out
+
 
 def accumulator_major(src: str) -> str:
     """The nine tap blocks `{ ... }` of a 3x3 kernel's inner loop as one block: every `let` (renamed per
@@ -25,7 +47,7 @@ def accumulator_major(src: str) -> str:
                 acc = re.match(r"(a\d_\d_\d) = fma\(", line)
                 assert acc, line
                 fmas.setdefault(acc.group(1), []).append(line)
-    body = "\n".join("        " + x for x in lets + [f for acc in fmas.values() for f in acc])
+    body = "\n".join("        " + x for x in lets + interleaved(fmas))
     return src[: blocks[0].start()] + "\n" + body + src[blocks[-1].end():]
 
 
@@ -40,4 +62,4 @@ def group_by_accumulator(region: str) -> str:
         else:
             assert line.strip().startswith("let "), line
             lets.append(line)
-    return "\n" + "\n".join(lets + [f for acc in fmas.values() for f in acc])
+    return "\n" + "\n".join(lets + interleaved(fmas))

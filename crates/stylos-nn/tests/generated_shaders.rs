@@ -1,4 +1,5 @@
-//! The generated conv kernels (`conv2d_row9*.wgsl`, `conv2d_3x3_subgroup.wgsl`, the `*_texture.wgsl`
+//! The generated conv kernels (`conv2d_row9*.wgsl`, `conv2d_3x3_subgroup.wgsl`, the `*_texture.wgsl` and
+//! `*_fused.wgsl`
 //! kernels) are what their
 //! generators in `tools/` write, so an edit to a generator or to `conv2d_3x3.wgsl` cannot leave a
 //! stale copy behind. Needs `python3` (skipped with a line without it).
