@@ -81,6 +81,28 @@ def texture_output(out: str) -> str:
     return out
 
 
+def broadcast(k: int, prefix: str = "g") -> str:
+    """Weight k (0-based within a block of loads) shared from the lane that loaded its vec4."""
+    v = k // 4
+    return f"subgroupBroadcast({prefix}{v // 8}.{'xyzw'[k % 4]}, {v % 8}u)"
+
+
+def vec4_weight_loads(out: str) -> str:
+    """Scalar weight loads `s{j} = wf[(wl + 8j) >> 2][(wl + 8j) & 3]` (lane l takes weight 8j + l)
+    become vec4 loads (lane l takes vec4 8i + l): a quarter of the uniform gathers, and no lane-dependent
+    component index. Each broadcast then names the lane and component that hold its weight."""
+    def block(m: re.Match) -> str:
+        ind = m.group(1)
+        count = len(re.findall(r"let s\d+ = ", m.group(0)))
+        return "".join(f"{ind}let g{i} = wf[wi + {8 * i}u + lane % 8u];\n" for i in range((count + 3) // 4))
+
+    out, n = re.subn(r"( +)let wl = wi \* 4u \+ lane % 8u;\n(?:\1let s\d+ = wf\[\(wl \+ \d+u\) >> 2u\]\[\(wl \+ \d+u\) & 3u\];\n)+", block, out)
+    assert n > 0
+    out = re.sub(r"subgroupBroadcast\(s(\d+), (\d+)u\)", lambda m: broadcast(8 * int(m.group(1)) + int(m.group(2))), out)
+    assert "wl" not in out
+    return out
+
+
 def tiled3x3() -> str:
     out = common((NN / "conv2d_3x3_subgroup.wgsl").read_text(), "@group(0) @binding(1) var<storage, read> xp: array<vec4f>;")
     out = out.replace("fn conv3x3_subgroup(", "fn conv3x3_texture(")
@@ -100,7 +122,7 @@ def tiled3x3() -> str:
     out, count = re.subn(r"xp\[xi \+ (?:(\d+)u \* p\.wp4 \+ )?(\d+)u\]", texel, out)
     assert count == 12, count
     assert "xp[" not in out and "xi" not in out
-    return texture_output(out)
+    return texture_output(vec4_weight_loads(out))
 
 
 def texel(m: re.Match) -> str:
@@ -138,7 +160,7 @@ def row9() -> str:
     out = parts[0] + "".join(window(part) for part in parts[1:])
     assert "xp[" not in out and "xi" not in out, "leftover storage loads"
     out = re.sub(r"(\n            let w0_0 = .*?)(\n            wi \+= )", lambda m: group_by_accumulator(m.group(1)) + m.group(2), out, flags=re.S)
-    return texture_output(out)
+    return texture_output(vec4_weight_loads(out))
 
 
 STRIDE2_HEADER = """// stylos-nn: 3x3 convolution, stride 2, groups 1, on a padded input in a 3-D rgba32float texture (texel
@@ -193,7 +215,7 @@ def stride2() -> str:
         for j in range(2):
             lines.append(f"    var a{c}_{j} = vec4f(0.0);")
     lines += [
-        f"    var wi = wk.blk * p.cin * 9u * {m}u + lane % 8u;",
+        f"    var wi = wk.blk * p.cin * 9u * {m // 4}u;",
         "    for (var ci = 0u; ci < p.cin; ci++) {",
         "        let layer = i32(n * p.cin + ci);",
         "        for (var ky = 0u; ky < 3u; ky++) {",
@@ -203,20 +225,20 @@ def stride2() -> str:
         lines.append(f"            let t{t} = textureLoad(xt, vec3i(tx + {t}, ty, layer), 0);")
     for k in range(20):
         lines.append(f"            let r{k} = t{k // 4}.{'xyzw'[k % 4]};")
-    for t in range(3 * m // 8):
-        lines.append(f"            let s{t} = wf[(wi + {8 * t}u) >> 2u][(wi + {8 * t}u) & 3u];")
+    for i in range((3 * m // 4 + 7) // 8):
+        lines.append(f"            let g{i} = wf[wi + {8 * i}u + lane % 8u];")
     # Multiply-adds grouped by accumulator pairs (see wgsl_order.interleaved).
     for kx in range(3):
         lines.append(f"            let v{kx}_0 = vec4f(r{kx}, r{2 + kx}, r{4 + kx}, r{6 + kx});")
         lines.append(f"            let v{kx}_1 = vec4f(r{8 + kx}, r{10 + kx}, r{12 + kx}, r{14 + kx});")
         for c in range(m):
             k = kx * m + c
-            lines.append(f"            let w{kx}_{c} = vec4f(subgroupBroadcast(s{k // 8}, {k % 8}u));")
+            lines.append(f"            let w{kx}_{c} = vec4f({broadcast(k)});")
     fmas = {f"a{c}_{j}": [f"            a{c}_{j} = fma(w{kx}_{c}, v{kx}_{j}, a{c}_{j});" for kx in range(3)]
             for j in range(2) for c in range(m)}
     lines += interleaved(fmas)
     lines += [
-        f"            wi += {3 * m}u;",
+        f"            wi += {3 * m // 4}u;",
         "        }",
         "    }",
         "    if (!wk.valid) {",
