@@ -23,8 +23,15 @@ struct Texel {
     v: vec4f,
 }
 
-// Each workgroup covers 1024 texels of one plane (4 per invocation, `k` = 0 .. 3).
-fn texel(wid: u32, li: u32, k: u32) -> Texel {
+// The plane of workgroup `wid` and its factors, found once per invocation (four storage loads that
+// lavapipe runs lane by lane).
+fn plane_of(wid: u32) -> vec4f {
+    let plane = wid / p.chunks;
+    return vec4f(plane_factors(min(plane, p.planes - 1u), p.c, p.flags, p.eps), f32(plane));
+}
+
+// Each workgroup covers 1024 texels of one plane (4 per invocation, `k` = 0 .. 3); `pf` from plane_of.
+fn texel(wid: u32, li: u32, k: u32, pf: vec4f) -> Texel {
     var t: Texel;
     t.plane = wid / p.chunks;
     let w4 = (p.w + 3u) / 4u;
@@ -35,7 +42,7 @@ fn texel(wid: u32, li: u32, k: u32) -> Texel {
     }
     t.x4 = i % w4;
     t.y = i / w4;
-    let f = plane_factors(t.plane, p.c, p.flags, p.eps);
+    let f = pf.xyz;
     let at = vec3i(i32(t.x4), i32(t.y), i32(t.plane));
     let v = fma(textureLoad(x, at, 0) - vec4f(f.x), vec4f(f.y), vec4f(f.z));
     t.v = vec4f(activate(v.x, ACT), activate(v.y, ACT), activate(v.z, ACT), activate(v.w, ACT));
@@ -50,8 +57,9 @@ fn texel(wid: u32, li: u32, k: u32) -> Texel {
 @compute @workgroup_size(256)
 fn affine_to_texture(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u, @builtin(local_invocation_index) li: u32) {
     let wid = wg.x + wg.y * nwg.x;
+    let pf = plane_of(wid);
     for (var k = 0u; k < 4u; k++) {
-        let t = texel(wid, li, k);
+        let t = texel(wid, li, k, pf);
         if (t.valid) {
             textureStore(out_texture, vec3i(i32(t.x4), i32(t.y), i32(t.plane)), t.v);
         }
@@ -64,8 +72,9 @@ fn affine_to_texture(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) 
 @compute @workgroup_size(256)
 fn affine_to_buffer4(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u, @builtin(local_invocation_index) li: u32) {
     let wid = wg.x + wg.y * nwg.x;
+    let pf = plane_of(wid);
     for (var k = 0u; k < 4u; k++) {
-        let t = texel(wid, li, k);
+        let t = texel(wid, li, k, pf);
         if (t.valid) {
             out4[((p.plane0 + t.plane) * p.h + t.y) * (p.w / 4u) + t.x4] = t.v;
         }
@@ -77,8 +86,9 @@ fn affine_to_buffer4(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) 
 @compute @workgroup_size(256)
 fn affine_to_buffer(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u, @builtin(local_invocation_index) li: u32) {
     let wid = wg.x + wg.y * nwg.x;
+    let pf = plane_of(wid);
     for (var k = 0u; k < 4u; k++) {
-        let t = texel(wid, li, k);
+        let t = texel(wid, li, k, pf);
         if (t.valid) {
             let base = ((p.plane0 + t.plane) * p.h + t.y) * p.w;
             for (var j = 0u; j < 4u; j++) {

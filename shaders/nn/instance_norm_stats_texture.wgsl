@@ -1,16 +1,18 @@
 // stylos-nn: instance_norm_stats4.wgsl on a feature-map texture (texel (x4, y, plane) = columns
 // 4·x4 .. 4·x4 + 3 of row y; columns past w are ignored): texel fetches are vector gathers on CPU
 // drivers, where each storage load runs one lane at a time. One workgroup per group: plane `group` of
-// each image (segs = 1), or channel `group` of all `segs` images. Sums about a shift, as there.
+// each image (segs = 1), or channel `group` of all `segs` images. Sums about a shift, as there. A
+// workgroup is one subgroup of 8 lanes (feature-map textures exist only on adapters with them), reduced
+// with subgroupAdd: on lavapipe a workgroup-memory tree with barriers cost more than the fetches.
 struct StatsParams { c: u32, h: u32, w: u32, segs: u32, groups: u32, _p0: u32, _p1: u32, _p2: u32 }
 @group(0) @binding(0) var<uniform> sp: StatsParams;
 @group(0) @binding(1) var sx: texture_3d<f32>;
 @group(0) @binding(2) var<storage, read_write> mean_out: array<f32>;
 @group(0) @binding(3) var<storage, read_write> var_out: array<f32>;
 
-var<workgroup> red: array<vec2f, 256>;
+const LANES: u32 = 8u;
 
-@compute @workgroup_size(256)
+@compute @workgroup_size(8)
 fn stats_texture(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u, @builtin(local_invocation_index) li: u32) {
     let gi = wg.x + wg.y * nwg.x;
     if (gi >= sp.groups) {
@@ -28,7 +30,7 @@ fn stats_texture(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg:
     var s2 = vec4f(0.0);
     for (var s = 0u; s < sp.segs; s++) {
         let plane = i32(gi + s * sp.c);
-        for (var i = li; i < texels; i += 256u) {
+        for (var i = li; i < texels; i += LANES) {
             let x4 = i % w4;
             let y = i / w4;
             // Columns past w hold nothing.
@@ -38,18 +40,12 @@ fn stats_texture(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg:
             s2 = fma(d, d, s2);
         }
     }
-    red[li] = vec2f(s1.x + s1.y + s1.z + s1.w, s2.x + s2.y + s2.z + s2.w);
-    workgroupBarrier();
-    for (var k = 128u; k > 0u; k = k >> 1u) {
-        if (li < k) {
-            red[li] += red[li + k];
-        }
-        workgroupBarrier();
-    }
+    let t1 = subgroupAdd(s1.x + s1.y + s1.z + s1.w);
+    let t2 = subgroupAdd(s2.x + s2.y + s2.z + s2.w);
     if (li == 0u) {
         let count = f32(sp.segs) * f32(sp.h) * f32(sp.w);
-        let m = red[0].x / count;
+        let m = t1 / count;
         mean_out[gi] = shift.x + m;
-        var_out[gi] = max(red[0].y / count - m * m, 0.0);
+        var_out[gi] = max(t2 / count - m * m, 0.0);
     }
 }
