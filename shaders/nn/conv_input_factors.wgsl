@@ -1,4 +1,4 @@
-// stylos-nn: (m, a, b, 0) per input plane, for the fused texture conv kernels (nn/common/conv_window.wgsl),
+// stylos-nn: (m, a, b, 0) per input plane, for the fused texture conv kernels (nn/common/conv_window.part.wgsl),
 // which read their input as act((x − m)·a + b) from a 16 KiB uniform block: one tiny pass instead of
 // four storage loads per input channel in every invocation.
 struct Params { c: u32, planes: u32, flags: u32, eps: f32 }

@@ -12,8 +12,14 @@ pub struct PooledTexture {
     size: [u32; 3],
 }
 
-/// Free textures beyond this many are released.
-const KEEP: usize = 256;
+/// Free textures are released, oldest first, while they hold more than this.
+const KEEP_BYTES: u64 = 256 << 20;
+
+impl PooledTexture {
+    fn bytes(&self) -> u64 {
+        self.size.iter().map(|&d| d as u64).product::<u64>() * 16
+    }
+}
 
 #[derive(Default)]
 pub(crate) struct TexturePool(Mutex<Vec<Arc<PooledTexture>>>);
@@ -30,10 +36,18 @@ impl GpuContext {
         {
             return t.clone();
         }
-        let free = pool.iter().filter(|t| Arc::strong_count(t) == 1).count();
-        if free >= KEEP {
-            pool.retain(|t| Arc::strong_count(t) > 1);
-        }
+        let mut free: u64 = pool
+            .iter()
+            .filter(|t| Arc::strong_count(t) == 1)
+            .map(|t| t.bytes())
+            .sum();
+        pool.retain(|t| {
+            let release = free > KEEP_BYTES && Arc::strong_count(t) == 1;
+            if release {
+                free -= t.bytes();
+            }
+            !release
+        });
         let [width, height, depth] = size;
         let view = self
             .device

@@ -1101,9 +1101,14 @@ fn padded_texture(
 const FUSED_PLANES: usize = 1024;
 
 /// The fused texture kernel (file, entry) that reads this conv's window straight from a feature-map
-/// texture (nn/common/conv_window.wgsl), where there is one: 3×3 stride 1 (input upsampled or not)
+/// texture (nn/common/conv_window.part.wgsl), where there is one: 3×3 stride 1 (input upsampled or not)
 /// and stride 2 with pad 1, 9×9 with pad 4, zero or reflect.
-fn fused_kernel(kind: Padded, s: &Shape, o: &Conv2dOptions, up: usize) -> Option<(&'static str, String)> {
+fn fused_kernel(
+    kind: Padded,
+    s: &Shape,
+    o: &Conv2dOptions,
+    up: usize,
+) -> Option<(&'static str, String)> {
     let pad = o.padding;
     let uniform = |p: usize| pad == Padding::uniform(p);
     let planes_fit = s.n * s.cin <= FUSED_PLANES;

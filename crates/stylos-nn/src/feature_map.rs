@@ -230,7 +230,8 @@ mod tests {
     use super::*;
     use crate::Activation;
     use crate::conv2d::{
-        Conv2dOptions, InputTransform, PadMode, conv2d_map, cpu as conv_cpu, texture_from_tensor,
+        Conv2dOptions, InputTransform, PadMode, Padding, conv2d_map, cpu as conv_cpu,
+        texture_from_tensor,
     };
     use crate::instance_norm::{
         channel_affine_map, channel_affine_to_tensor, cpu as norm_cpu, instance_norm_stats_map,
@@ -251,11 +252,18 @@ mod tests {
         // zero padding, widths that leave a partial last texel; then statistics, a residual add and
         // the copies out, against the CPU ops.
         let ctx = test_ctx();
+        let profile = textured(&ctx) && ctx.caps.timestamps;
+        ctx.set_profiling(profile);
         let mut r = rng(91);
         let rf = PadMode::Reflect;
         // (input, cout, kernel side, options, upsampling, activation)
         type Case = ([usize; 4], usize, usize, Conv2dOptions, usize, Activation);
-        let cases: [Case; 6] = [
+        // TF-SAME padding (bottom and right only) has no fused kernel: a padding pass from the texture.
+        let same = |stride| Conv2dOptions {
+            padding: Padding::new(0, 1, 0, 1),
+            ..Conv2dOptions::new(stride, 0)
+        };
+        let cases: [Case; 8] = [
             (
                 [2, 8, 16, 30],
                 8,
@@ -304,6 +312,8 @@ mod tests {
                 1,
                 Activation::Relu,
             ),
+            ([1, 4, 16, 18], 8, 3, same(1), 2, Activation::Relu),
+            ([1, 8, 16, 22], 16, 3, same(2), 1, Activation::None),
         ];
         let mut b = Batch::new(&ctx);
         let mut pending: Vec<(Tensor, Vec<f32>, String, f32)> = Vec::new();
@@ -413,6 +423,33 @@ mod tests {
         let got = ctx.read_all(&outs).unwrap();
         for (g, (_, want, what, tol)) in got.iter().zip(&pending) {
             assert_close(g, want, *tol, *tol, what);
+        }
+        // On CPU adapters the convs of texture inputs ran on the fused kernels, with no padding pass.
+        if profile {
+            let labels: Vec<String> = ctx.take_timings().into_iter().map(|t| t.label).collect();
+            ctx.set_profiling(false);
+            for entry in [
+                "conv3x3_fused",
+                "conv_s2_fused",
+                "conv_row9_m8_fused",
+                "conv_row9_m4_fused",
+                "stats_texture",
+                "affine_to_texture",
+                "affine_to_buffer",
+            ] {
+                assert!(
+                    labels.iter().any(|l| l.contains(entry)),
+                    "{entry} did not run: {labels:?}"
+                );
+            }
+            let pads = labels
+                .iter()
+                .filter(|l| l.contains("pad_from_texture"))
+                .count();
+            assert_eq!(
+                pads, 2,
+                "padding passes from a texture (the two TF-SAME cases): {labels:?}"
+            );
         }
     }
 
