@@ -16,6 +16,12 @@
 //!
 //! A direct kernel with one output per invocation and the padding computed inline is the fallback when
 //! a single padded image would not fit a binding.
+//!
+//! On CPU adapters with 8-lane subgroups the 3×3 (stride 1 and 2) and 9×9 kernels read the padded input
+//! from a 3-D texture and the weights from a uniform block, and write a feature-map texture
+//! ([`crate::feature_map`]); [`conv2d_map`] keeps it as the result, and a conv on such a texture reads
+//! its window straight from it (the fused kernels: normalisation, activation, padding and upsampling
+//! applied on the fetch, no padded copy).
 use stylos_gpu::{Batch, Binding, DType, GpuError, Grid, Result, Tensor, wgpu};
 
 use crate::feature_map::{FeatureMap, TextureTensor};
@@ -330,7 +336,7 @@ pub fn conv2d_transformed_with_path(
 
 /// [`conv2d_transformed`] (or [`conv2d`] without a transform) of a feature map held in a buffer or a
 /// texture. Where the texture kernels serve the conv (CPU adapters), the result is a feature-map
-/// texture, read by the next conv's padding pass, statistics and residual adds with texel fetches;
+/// texture, which the next conv, the statistics and the residual adds read with texel fetches;
 /// elsewhere it is a buffer.
 pub fn conv2d_map(
     b: &mut Batch,
