@@ -263,7 +263,7 @@ mod tests {
             padding: Padding::new(0, 1, 0, 1),
             ..Conv2dOptions::new(stride, 0)
         };
-        let cases: [Case; 8] = [
+        let cases: [Case; 9] = [
             (
                 [2, 8, 16, 30],
                 8,
@@ -309,6 +309,15 @@ mod tests {
                 4,
                 3,
                 Conv2dOptions::new(1, 1),
+                1,
+                Activation::Relu,
+            ),
+            // A width just past a block boundary: an earlier block's window reaches the edge too.
+            (
+                [1, 3, 16, 33],
+                8,
+                9,
+                Conv2dOptions::new(1, 4).with_mode(rf),
                 1,
                 Activation::Relu,
             ),
