@@ -275,6 +275,16 @@ impl InputTransform<'_> {
     fn up(&self) -> usize {
         self.upsample.max(1)
     }
+
+    /// The upsampling factor, after checking that the kernels take it.
+    fn checked_up(&self) -> Result<usize> {
+        match self.up() {
+            up @ (1 | 2) => Ok(up),
+            up => Err(GpuError::Shape(format!(
+                "conv input upsampling by {up}: only 1 or 2"
+            ))),
+        }
+    }
 }
 
 /// `act(conv(T(x), weight) + bias)` with `T` the input transform: a conv on the normalised,
@@ -302,12 +312,7 @@ pub fn conv2d_transformed_with_path(
     o: &Conv2dOptions,
     path: ConvPath,
 ) -> Result<Tensor> {
-    let up = t.up();
-    if up > 2 {
-        return Err(GpuError::Shape(format!(
-            "conv input upsampling by {up}: only 1 or 2"
-        )));
-    }
+    let up = t.checked_up()?;
     t.affine.flags(x)?;
     if up == 1 && t.affine.is_identity() {
         return conv2d_with_path(b, x, weight, bias, o, path);
@@ -346,12 +351,7 @@ pub fn conv2d_map(
     bias: Option<&Tensor>,
     o: &Conv2dOptions,
 ) -> Result<FeatureMap> {
-    let up = transform.map_or(1, |t| t.up());
-    if up > 2 {
-        return Err(GpuError::Shape(format!(
-            "conv input upsampling by {up}: only 1 or 2"
-        )));
-    }
+    let up = transform.map_or(Ok(1), |t| t.checked_up())?;
     if let FeatureMap::Buffer(t) = x {
         t.expect_dtype(DType::F32, "conv2d input")?;
     }
@@ -469,9 +469,8 @@ fn conv_general(
     )
 }
 
-/// Packs `weight` into blocks of `m` output channels per group, `[groups][ncob][cin_g][taps][m]`.
-/// Packs `weight` for kernels of `m` channels per block into a tensor of at least `min_len` floats
-/// (zeros past the packed weights).
+/// Packs `weight` into blocks of `m` output channels per group, `[groups][ncob][cin_g][taps][m]`, in a
+/// tensor of at least `min_len` floats (zeros past the packed weights).
 fn pack_weights(
     b: &mut Batch,
     weight: &Tensor,
@@ -642,9 +641,9 @@ pub(crate) fn pad_images(
     let k = b.ctx().kernel("nn/conv2d_pad.wgsl", "pad", &[])?;
     b.dispatch(
         &k,
-        pass.params().bytes(),
+        pass.params(PAD_ROW_ELEMENTS).bytes(),
         &[x, dst],
-        Grid::cover(pass.invocations() as u64, 256),
+        Grid::cover(pass.invocations(PAD_ROW_ELEMENTS) as u64, 256),
     )
 }
 
@@ -662,14 +661,20 @@ struct PadPass {
     mode: PadMode,
 }
 
+/// Elements of a padded row per invocation of the buffer-input padding kernels.
+const PAD_ROW_ELEMENTS: usize = 8;
+/// The same for the feature-map-input padding kernel (`conv2d_pad_from_texture.wgsl`).
+const PAD_FROM_TEXTURE_ELEMENTS: usize = 16;
+
 impl PadPass {
-    /// One invocation per 8 elements of a padded row.
-    fn invocations(&self) -> usize {
-        self.count * self.c * self.hp * self.wp.div_ceil(8)
+    /// One invocation per `per` elements of a padded row.
+    fn invocations(&self, per: usize) -> usize {
+        self.count * self.c * self.hp * self.wp.div_ceil(per)
     }
 
-    /// The parameter words every padding kernel starts with.
-    fn params(&self) -> Params {
+    /// The parameter words every padding kernel starts with, for kernels that take `per` elements of
+    /// a padded row per invocation.
+    fn params(&self, per: usize) -> Params {
         let p = self.pad;
         Params::new()
             .u(self.c)
@@ -683,7 +688,7 @@ impl PadPass {
             .u(self.w + p.left + p.right)
             .u((self.mode == PadMode::Reflect) as usize)
             .u(self.n0)
-            .u(self.invocations())
+            .u(self.invocations(per))
     }
 }
 
@@ -707,7 +712,7 @@ fn pad_transformed(
             .kernel("nn/conv2d_pad_transform.wgsl", "pad_transform", &act)?,
     };
     let params = pass
-        .params()
+        .params(PAD_ROW_ELEMENTS)
         .u(t.up().trailing_zeros() as usize)
         .u(flags as usize)
         .u(t.affine.act.code() as usize)
@@ -718,7 +723,7 @@ fn pad_transformed(
         &k,
         params.bytes(),
         &[Binding::Tensor(x), m, v, s, sh, dst, r],
-        Grid::cover(pass.invocations() as u64, 256),
+        Grid::cover(pass.invocations(PAD_ROW_ELEMENTS) as u64, 256),
     )
 }
 
@@ -1206,95 +1211,86 @@ fn conv_textured(
     let act = act_constant(o.activation);
     let identity = InputTransform::default();
     let t = transform.unwrap_or(&identity);
-    if let FeatureMap::Texture(x) = x
-        && t.affine.residual.is_none()
-        && let Some((file, entry)) = fused_kernel(kind, s, o, t.up())
-    {
-        let constants = [
-            act[0],
-            ("ACT_IN", t.affine.act.code() as f64),
-            ("UP", t.up().trailing_zeros() as f64),
-        ];
-        let conv = ctx.kernel(file, &entry, &constants)?;
-        let factors = input_factors(b, &t.affine, x.shape())?;
-        let source = Params::new()
-            .u(s.h)
-            .u(s.w)
-            .u(x.shape()[3].div_ceil(4))
-            .u((o.mode == PadMode::Reflect) as usize)
-            .u(o.padding.top)
-            .u(o.padding.left)
-            .u(0)
-            .u(0);
-        let source = Tensor::from_u32(ctx, &[8], bytemuck::cast_slice(source.bytes()))?;
-        let placeholder = ctx.placeholder();
-        let bias_t = bias.unwrap_or(&placeholder);
-        let y = TextureTensor::new(ctx, [s.n, s.cout, s.ho, s.wo])?;
-        for cob0 in (0..nblk).step_by(window) {
-            let pass = ConvPass {
-                n0: 0,
-                nc: s.n,
-                ncob,
-                cob0,
-                blocks: window.min(nblk - cob0),
-            };
-            let params = padded_conv_params(kind, s, o, geo, wp, &pass, bias.is_some());
-            let offset = (cob0 * block_len * 4) as u64;
-            b.dispatch_bindings(
-                &conv,
-                params.bytes(),
-                &[
-                    Binding::Texture(x.view()),
-                    Binding::TensorRange(&uniform, offset, (UNIFORM_WEIGHTS * 4) as u64),
-                    Binding::Tensor(bias_t),
-                    Binding::Texture(y.view()),
-                    Binding::Tensor(&source),
-                    Binding::Tensor(&factors),
-                ],
-                Grid::linear(work_groups(s.n, geo.items, pass.blocks)),
-            )?;
+    let fused = match x {
+        FeatureMap::Texture(x) if t.affine.residual.is_none() => {
+            fused_kernel(kind, s, o, t.up()).map(|kernel| (x, kernel))
         }
-        return match out {
-            Some(out) => {
-                y.copy_into(b, out, 0)?;
-                Ok(None)
-            }
-            None => Ok(Some(y)),
-        };
-    }
-    let conv = match kind {
-        Padded::Tiled3x3 => ctx.kernel("nn/conv2d_3x3_texture.wgsl", "conv3x3_texture", &act)?,
-        Padded::Blocked => ctx.kernel("nn/conv2d_s2_texture.wgsl", "conv_s2_texture", &act)?,
-        _ => ctx.kernel(
-            "nn/conv2d_row9_texture.wgsl",
-            &format!("conv_row9_m{}_texture", row9_block(cout_g).0),
-            &act,
-        )?,
+        _ => None,
+    };
+    // A fused kernel reads the feature map itself, all images at once, with its window's geometry and
+    // input factors bound after the output; the others read a padded copy made per chunk of images.
+    let (conv, window_bindings, source, chunk) = match fused {
+        Some((x, (file, entry))) => {
+            let constants = [
+                act[0],
+                ("ACT_IN", t.affine.act.code() as f64),
+                ("UP", t.up().trailing_zeros() as f64),
+            ];
+            let factors = input_factors(b, &t.affine, x.shape())?;
+            let geometry = Params::new()
+                .u(s.h)
+                .u(s.w)
+                .u(x.shape()[3].div_ceil(4))
+                .u((o.mode == PadMode::Reflect) as usize)
+                .u(o.padding.top)
+                .u(o.padding.left)
+                .u(0)
+                .u(0);
+            let geometry = Tensor::from_u32(ctx, &[8], bytemuck::cast_slice(geometry.bytes()))?;
+            (
+                ctx.kernel(file, &entry, &constants)?,
+                Some((geometry, factors)),
+                ConvSource::FeatureMap(x),
+                s.n,
+            )
+        }
+        None => {
+            let conv = match kind {
+                Padded::Tiled3x3 => {
+                    ctx.kernel("nn/conv2d_3x3_texture.wgsl", "conv3x3_texture", &act)?
+                }
+                Padded::Blocked => {
+                    ctx.kernel("nn/conv2d_s2_texture.wgsl", "conv_s2_texture", &act)?
+                }
+                _ => ctx.kernel(
+                    "nn/conv2d_row9_texture.wgsl",
+                    &format!("conv_row9_m{}_texture", row9_block(cout_g).0),
+                    &act,
+                )?,
+            };
+            let padded = padded_texture(ctx, wp, geo.hp, chunk * s.cin);
+            (conv, None, ConvSource::Padded(padded), chunk)
+        }
     };
     let placeholder = ctx.placeholder();
     let bias_t = bias.unwrap_or(&placeholder);
-    let padded = padded_texture(ctx, wp, geo.hp, chunk * s.cin);
     let mut last = None;
     let mut n0 = 0;
     while n0 < s.n {
         let nc = chunk.min(s.n - n0);
-        let pass = PadPass {
-            c: s.cin,
-            h: s.h,
-            w: s.w,
-            hp: geo.hp,
-            wp,
-            n0,
-            count: nc,
-            pad: o.padding,
-            mode: o.mode,
-        };
-        match x {
-            FeatureMap::Buffer(x) => {
-                pad_transformed(b, x, t, Binding::Texture(&padded.view), &pass)?
+        let input = match &source {
+            ConvSource::FeatureMap(x) => x.view(),
+            ConvSource::Padded(padded) => {
+                let pass = PadPass {
+                    c: s.cin,
+                    h: s.h,
+                    w: s.w,
+                    hp: geo.hp,
+                    wp,
+                    n0,
+                    count: nc,
+                    pad: o.padding,
+                    mode: o.mode,
+                };
+                match x {
+                    FeatureMap::Buffer(x) => {
+                        pad_transformed(b, x, t, Binding::Texture(&padded.view), &pass)?
+                    }
+                    FeatureMap::Texture(x) => pad_from_texture(b, x, t, &padded.view, &pass)?,
+                }
+                &padded.view
             }
-            FeatureMap::Texture(x) => pad_from_texture(b, x, t, &padded.view, &pass)?,
-        }
+        };
         let y = TextureTensor::new(ctx, [nc, s.cout, s.ho, s.wo])?;
         // One dispatch per window of channel blocks cob0 .. cob0 + blocks.
         for cob0 in (0..nblk).step_by(window) {
@@ -1307,15 +1303,19 @@ fn conv_textured(
             };
             let params = padded_conv_params(kind, s, o, geo, wp, &pass, bias.is_some());
             let offset = (cob0 * block_len * 4) as u64;
+            let mut bindings = vec![
+                Binding::Texture(input),
+                Binding::TensorRange(&uniform, offset, (UNIFORM_WEIGHTS * 4) as u64),
+                Binding::Tensor(bias_t),
+                Binding::Texture(y.view()),
+            ];
+            if let Some((geometry, factors)) = &window_bindings {
+                bindings.extend([Binding::Tensor(geometry), Binding::Tensor(factors)]);
+            }
             b.dispatch_bindings(
                 &conv,
                 params.bytes(),
-                &[
-                    Binding::Texture(&padded.view),
-                    Binding::TensorRange(&uniform, offset, (UNIFORM_WEIGHTS * 4) as u64),
-                    Binding::Tensor(bias_t),
-                    Binding::Texture(y.view()),
-                ],
+                &bindings,
                 Grid::linear(work_groups(nc, geo.items, pass.blocks)),
             )?;
         }
@@ -1326,6 +1326,14 @@ fn conv_textured(
         n0 += nc;
     }
     Ok(last)
+}
+
+/// Where a texture conv kernel reads its input window.
+enum ConvSource<'a> {
+    /// The feature map itself (the fused kernels).
+    FeatureMap(&'a TextureTensor),
+    /// A padded copy, made per chunk of images.
+    Padded(std::sync::Arc<stylos_gpu::PooledTexture>),
 }
 
 /// `x` `[N, C, H, W]` (f32) copied into a feature-map texture: the texture padding pass with no
@@ -1378,11 +1386,9 @@ fn pad_from_texture(
     let k = b
         .ctx()
         .kernel("nn/conv2d_pad_from_texture.wgsl", "pad_from_texture", &act)?;
-    // One invocation per 16 elements of a padded row.
-    let invocations = pass.count * pass.c * pass.hp * pass.wp.div_ceil(16);
-    let mut words = pass.params();
-    words.set_last(invocations);
-    let params = words
+    let invocations = pass.invocations(PAD_FROM_TEXTURE_ELEMENTS);
+    let params = pass
+        .params(PAD_FROM_TEXTURE_ELEMENTS)
         .u(t.up().trailing_zeros() as usize)
         .u(flags as usize)
         .u(t.affine.act.code() as usize)

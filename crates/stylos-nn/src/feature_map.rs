@@ -43,6 +43,11 @@ impl TextureTensor {
         &self.shape
     }
 
+    /// A new feature map of the same shape.
+    pub fn new_like(&self, ctx: &GpuContext) -> Result<Self> {
+        Self::new(ctx, self.shape)
+    }
+
     pub fn view(&self) -> &wgpu::TextureView {
         &self.texture.view
     }
@@ -103,39 +108,49 @@ impl FeatureMap {
 
 /// What [`affine_texture`] writes.
 pub(crate) enum Target<'a> {
-    /// A new feature-map texture of the input's shape.
-    Texture,
+    /// A feature-map texture of the input's shape.
+    Texture(&'a TextureTensor),
     /// Planes `plane0 ..` of a buffer.
     Buffer(&'a Tensor, usize),
 }
 
-/// `act(affine(x)) + residual` of a feature-map texture (`t.residual` must be `None`; the residual
-/// comes as a texture). Returns the new texture for [`Target::Texture`].
+/// `act(affine(x)) + residual` of a feature-map texture into `target` (`t.residual` must be `None`;
+/// the residual comes as a texture).
 pub(crate) fn affine_texture(
     b: &mut Batch,
     x: &TextureTensor,
     t: &ChannelAffine,
     residual: Option<&TextureTensor>,
     target: Target,
-) -> Result<Option<TextureTensor>> {
+) -> Result<()> {
     if t.residual.is_some() {
         return Err(GpuError::Shape(
             "a texture channel affine takes its residual as a texture".into(),
         ));
     }
     let flags = t.flags_for(x.shape())?;
-    if let Some(r) = residual
-        && r.shape() != x.shape()
-    {
-        return Err(GpuError::Shape(format!(
-            "residual {:?} does not match input {:?}",
-            r.shape(),
-            x.shape()
-        )));
+    let output = match target {
+        Target::Texture(o) => Some(o),
+        Target::Buffer(..) => None,
+    };
+    for (what, other) in [("residual", residual), ("output", output)] {
+        if let Some(o) = other
+            && o.shape() != x.shape()
+        {
+            return Err(GpuError::Shape(format!(
+                "{what} {:?} does not match input {:?}",
+                o.shape(),
+                x.shape()
+            )));
+        }
     }
     let [n, c, h, w] = x.shape;
     let planes = n * c;
     let chunks = (h * w.div_ceil(4)).div_ceil(1024);
+    let plane0 = match target {
+        Target::Buffer(_, plane0) => plane0,
+        Target::Texture(_) => 0,
+    };
     let params = Params::new()
         .u(c)
         .u(h)
@@ -144,56 +159,50 @@ pub(crate) fn affine_texture(
         .u(planes)
         .u(flags as usize)
         .f(t.eps)
-        .u(match target {
-            Target::Buffer(_, plane0) => plane0,
-            Target::Texture => 0,
-        });
+        .u(plane0);
     let constants = [
         ("ACT", t.act.code() as f64),
         ("RESIDUAL", residual.is_some() as u8 as f64),
     ];
-    let entry = match target {
-        Target::Texture => "affine_to_texture",
-        Target::Buffer(..) if w.is_multiple_of(4) => "affine_to_buffer4",
-        Target::Buffer(..) => "affine_to_buffer",
-    };
-    let k = b
-        .ctx()
-        .kernel("nn/channel_affine_texture.wgsl", entry, &constants)?;
     let placeholder = b.ctx().placeholder();
     let [m, v, s, sh, _] = t.bindings(&placeholder).map(Binding::Tensor);
     // Without a residual the input stands in for it (the kernel does not read it).
     let r = Binding::Texture(residual.unwrap_or(x).view());
-    let out = match target {
-        Target::Texture => Some(TextureTensor::new(b.ctx(), x.shape)?),
-        Target::Buffer(..) => None,
-    };
     let x = Binding::Texture(x.view());
-    let bindings = match (&target, &out) {
-        (Target::Texture, Some(o)) => vec![x, m, v, s, sh, Binding::Texture(o.view()), r],
-        (Target::Buffer(dst, _), _) if w.is_multiple_of(4) => {
-            vec![x, m, v, s, sh, Binding::Unused, r, Binding::Tensor(dst)]
-        }
-        (Target::Buffer(dst, _), _) => vec![
-            x,
-            m,
-            v,
-            s,
-            sh,
-            Binding::Unused,
-            r,
-            Binding::Unused,
-            Binding::Tensor(dst),
-        ],
-        (Target::Texture, None) => unreachable!("a texture target has its texture"),
+    // Each entry point binds its own output: 6 a texture, 8 vec4s, 9 scalars.
+    let (entry, bindings) = match target {
+        Target::Texture(o) => (
+            "affine_to_texture",
+            vec![x, m, v, s, sh, Binding::Texture(o.view()), r],
+        ),
+        Target::Buffer(dst, _) if w.is_multiple_of(4) => (
+            "affine_to_buffer4",
+            vec![x, m, v, s, sh, Binding::Unused, r, Binding::Tensor(dst)],
+        ),
+        Target::Buffer(dst, _) => (
+            "affine_to_buffer",
+            vec![
+                x,
+                m,
+                v,
+                s,
+                sh,
+                Binding::Unused,
+                r,
+                Binding::Unused,
+                Binding::Tensor(dst),
+            ],
+        ),
     };
+    let k = b
+        .ctx()
+        .kernel("nn/channel_affine_texture.wgsl", entry, &constants)?;
     b.dispatch_bindings(
         &k,
         params.bytes(),
         &bindings,
         Grid::linear((planes * chunks) as u64),
-    )?;
-    Ok(out)
+    )
 }
 
 /// Mean and biased variance per plane (`[N, C]`), or with `joint` per channel over the images (`[C]`),

@@ -291,18 +291,13 @@ pub fn channel_affine_map(
     t: &ChannelAffine,
     residual: Option<&FeatureMap>,
 ) -> Result<FeatureMap> {
-    match (x, residual) {
-        (FeatureMap::Texture(x), None) => Ok(FeatureMap::Texture(texture_out(affine_texture(
-            b,
-            x,
-            t,
-            None,
-            Target::Texture,
-        )?)?)),
-        (FeatureMap::Texture(x), Some(FeatureMap::Texture(r))) => Ok(FeatureMap::Texture(
-            texture_out(affine_texture(b, x, t, Some(r), Target::Texture)?)?,
-        )),
-        _ => Ok(FeatureMap::Buffer(channel_affine_to_tensor(
+    match textures(x, residual) {
+        Some((x, r)) => {
+            let out = x.new_like(b.ctx())?;
+            affine_texture(b, x, t, r, Target::Texture(&out))?;
+            Ok(FeatureMap::Texture(out))
+        }
+        None => Ok(FeatureMap::Buffer(channel_affine_to_tensor(
             b, x, t, residual,
         )?)),
     }
@@ -320,30 +315,30 @@ pub fn channel_affine_to_tensor(
             "channel_affine_to_tensor takes its residual as an argument".into(),
         ));
     }
-    match (x, residual) {
-        (FeatureMap::Texture(x), None | Some(FeatureMap::Texture(_))) => {
-            let r = match residual {
-                Some(FeatureMap::Texture(r)) => Some(r),
-                _ => None,
-            };
-            let out = Tensor::zeros(b.ctx(), x.shape(), DType::F32)?;
-            affine_texture(b, x, t, r, Target::Buffer(&out, 0))?;
-            Ok(out)
-        }
-        _ => {
-            let x = x.to_tensor(b)?;
-            let r = residual.map(|r| r.to_tensor(b)).transpose()?;
-            let t = ChannelAffine {
-                residual: r.as_ref(),
-                ..*t
-            };
-            affine_with(b, &x, &t)
-        }
+    if let Some((x, r)) = textures(x, residual) {
+        let out = Tensor::zeros(b.ctx(), x.shape(), DType::F32)?;
+        affine_texture(b, x, t, r, Target::Buffer(&out, 0))?;
+        return Ok(out);
     }
+    let x = x.to_tensor(b)?;
+    let r = residual.map(|r| r.to_tensor(b)).transpose()?;
+    let t = ChannelAffine {
+        residual: r.as_ref(),
+        ..*t
+    };
+    affine_with(b, &x, &t)
 }
 
-fn texture_out(t: Option<TextureTensor>) -> Result<TextureTensor> {
-    t.ok_or_else(|| GpuError::Shape("a texture channel affine returned no texture".into()))
+/// `x` and its residual as textures, where both are held in textures (the texture kernel's case).
+fn textures<'a>(
+    x: &'a FeatureMap,
+    residual: Option<&'a FeatureMap>,
+) -> Option<(&'a TextureTensor, Option<&'a TextureTensor>)> {
+    match (x, residual) {
+        (FeatureMap::Texture(x), None) => Some((x, None)),
+        (FeatureMap::Texture(x), Some(FeatureMap::Texture(r))) => Some((x, Some(r))),
+        _ => None,
+    }
 }
 
 /// Records `act(affine(x)) + residual` as its own pass.

@@ -15,12 +15,6 @@ impl Params {
         self.0.push(v.to_bits());
         self
     }
-    /// Replaces the last word (a parameter block shared by kernels that differ in one count).
-    pub(crate) fn set_last(&mut self, v: usize) {
-        if let Some(w) = self.0.last_mut() {
-            *w = u32::try_from(v).expect("kernel sizes fit in u32");
-        }
-    }
     pub(crate) fn bytes(&self) -> &[u8] {
         bytemuck::cast_slice(&self.0)
     }

@@ -94,13 +94,18 @@ fn window20(tx: i32, yp: i32, plane: i32) -> Window20 {
     let s3 = src_texel(tx + 2, row, plane, f);
     let s4 = src_texel(tx + 3, row, plane, f);
     let s5 = src_texel(tx + 4, row, plane, f);
+    let a = vec4f(s0.w, s1.xyz);
+    let b = vec4f(s1.w, s2.xyz);
+    let c = vec4f(s2.w, s3.xyz);
+    let d = vec4f(s3.w, s4.xyz);
+    let e = vec4f(s4.w, s5.xyz);
     let col0 = 4 * tx - 1;
     var w: Window20;
-    w.e = edge1(vec4f(s4.w, s5.xyz), vec4f(s3.w, s4.xyz), col0 + 16);
-    w.d = edge1(vec4f(s3.w, s4.xyz), vec4f(s2.w, s3.xyz), col0 + 12);
-    w.c = edge1(vec4f(s2.w, s3.xyz), vec4f(s1.w, s2.xyz), col0 + 8);
-    w.b = edge1(vec4f(s1.w, s2.xyz), vec4f(s0.w, s1.xyz), col0 + 4);
-    w.a = left1(edge1(vec4f(s0.w, s1.xyz), vec4f(0.0), col0), col0);
+    w.e = edge1(e, d, col0 + 16);
+    w.d = edge1(d, c, col0 + 12);
+    w.c = edge1(c, b, col0 + 8);
+    w.b = edge1(b, a, col0 + 4);
+    w.a = left1(edge1(a, vec4f(0.0), col0), col0);
     return w;
 }
 

@@ -189,7 +189,7 @@ impl Normed {
     }
 
     /// `conv(up(act(CIN(x))))` of every chunk, the normalisation (and nearest upsampling by `up`)
-    /// done inside the conv's padding pass.
+    /// done where the conv reads its input (its padding pass, or the fused kernels' window).
     pub(crate) fn conv(
         &self,
         b: &mut Batch,

@@ -203,7 +203,7 @@ impl MultiStyle26 {
                 params.len()
             )));
         }
-        // Every CIN is taken inside the next conv's padding pass (with the upsampling before it),
+        // Every CIN is taken where the next conv reads its input (with the upsampling before it),
         // except where its output is a residual block's input, and each residual add is fused with
         // the CIN before it.
         let layer = |i: usize| {

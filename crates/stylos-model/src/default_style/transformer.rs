@@ -291,9 +291,10 @@ impl StyleTransformer {
                 keep(b, &format!("contract{}_relu", i + 1), &x)?;
             }
         }
-        // Each CIN is taken inside the next conv's padding pass where one follows (with the
-        // upsampling before it), and a residual add with the CIN that precedes it: no pass of their
-        // own. Traced intermediates are computed besides.
+        // Each CIN is taken where the next conv reads its input (its padding pass, or on CPU adapters
+        // the fused kernels' window), with the upsampling before it, and a residual add together
+        // with the CIN that precedes it: no pass of their own. Traced intermediates are computed
+        // besides.
         let mut layer = 0;
         let mut norm = |b: &mut Batch, x: Vec<FeatureMap>, act| -> Result<Normed> {
             let affine = params
