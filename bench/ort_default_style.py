@@ -11,6 +11,9 @@ are made symbolic. `multistyle26.onnx` is fp32 already and is used as it is. Usa
     python3 bench/ort_default_style.py [--runs 5]         # JSON with the onnxruntime timings
     python3 bench/ort_default_style.py --with-wgpu        # also `cargo bench -p stylos-model --bench default_style`
                                                           # and a Markdown table with both and wgpu / ort
+    python3 bench/ort_default_style.py --with-wgpu --rounds 5
+                                                          # both, alternated for 5 rounds: per-round ratios
+                                                          # and their median (this machine's speed drifts)
     python3 bench/ort_default_style.py --check-goldens    # fp32 graphs against the reference goldens
 
 Timings: 2 intra-op threads, default graph optimisations, median of --runs warm runs after 2 warm-ups; predictor
@@ -220,14 +223,17 @@ def feeds(net: str, sess, image, vec=None, weights=None):
 # --------------------------------------------------------------------------------------------------------
 # timing
 
-def time_ort(graphs, runs: int):
+def ort_sessions(graphs):
+    return {net: session(blob, THREADS, optimise=True) for net, blob in graphs.items()}
+
+
+def time_ort(sessions, runs: int):
     import numpy as np
 
     rng = np.random.default_rng(20251213)
     vec = (rng.standard_normal(100) * 0.5).astype(np.float32)
     weights = np.zeros(26, np.float32)
     weights[0] = 1.0
-    sessions = {net: session(blob, THREADS, optimise=True) for net, blob in graphs.items()}
     rows = []
     for net, size in SIZES:
         sess = sessions[net]
@@ -245,13 +251,34 @@ def time_ort(graphs, runs: int):
     return rows
 
 
-def run_wgpu():
+def run_wgpu(runs: int):
     env = dict(os.environ, XDG_RUNTIME_DIR=os.environ.get("XDG_RUNTIME_DIR", "/tmp"))
     out = subprocess.run(
-        ["cargo", "bench", "-p", "stylos-model", "--bench", "default_style", "--", "--json"],
+        ["cargo", "bench", "-p", "stylos-model", "--bench", "default_style", "--", "--json", f"--runs={runs}"],
         cwd=ROOT, env=env, check=True, capture_output=True, text=True,
     ).stdout
     return json.loads(out.strip().splitlines()[-1])
+
+
+def rounds_table(rounds) -> str:
+    """Per-round ratios of alternated onnxruntime and wgpu runs, and the median of each row's ratios."""
+    import numpy as np
+
+    keys = [(r["net"], int(r["size"])) for r in rounds[0][1]["rows"]]
+    lines = [
+        f"adapter: {rounds[0][1].get('adapter', '?')}; {len(rounds)} rounds, each onnxruntime then wgpu "
+        "(medians of the runs within a round)",
+        "",
+        "| net | size | wgpu ms per round | ort ms per round | wgpu / ort per round | median ratio |",
+        "|---|---|---|---|---|---|",
+    ]
+    for key in keys:
+        w = [next(r["ms"] for r in g["rows"] if (r["net"], int(r["size"])) == key) for _, g in rounds]
+        o = [next(r["ms"] for r in ort if (r["net"], int(r["size"])) == key) for ort, _ in rounds]
+        ratios = [a / b for a, b in zip(w, o)]
+        cells = [", ".join(f"{v:.0f}" for v in w), ", ".join(f"{v:.1f}" for v in o), ", ".join(f"{v:.2f}" for v in ratios)]
+        lines.append(f"| {key[0]} | {key[1]}² | {cells[0]} | {cells[1]} | {cells[2]} | **{float(np.median(ratios)):.2f}** |")
+    return "\n".join(lines)
 
 
 def markdown_table(ort_out, wgpu_out, runs: int) -> str:
@@ -399,6 +426,8 @@ def main() -> None:
     ap.add_argument("--runs", type=int, default=5, help="timed warm runs per case (median reported)")
     ap.add_argument("--with-wgpu", action="store_true",
                     help="also run `cargo bench -p stylos-model --bench default_style -- --json` and print a table")
+    ap.add_argument("--rounds", type=int, default=1,
+                    help="with --with-wgpu: alternate onnxruntime and wgpu this many times and report per-round ratios")
     ap.add_argument("--check-goldens", action="store_true", help="compare the fp32 graphs with the goldens, no timing")
     ap.add_argument("--goldens", type=Path, default=DEFAULT_GOLDENS, help="path of goldens.safetensors")
     args = ap.parse_args()
@@ -412,10 +441,19 @@ def main() -> None:
     graphs, folds = build_graphs()
     if args.check_goldens:
         sys.exit(check_goldens(graphs, folds, args.goldens))
-    ort_out = {"onnxruntime": ort.__version__, "threads": THREADS, "rows": time_ort(graphs, args.runs)}
+    sessions = ort_sessions(graphs)
+    if args.with_wgpu and args.rounds > 1:
+        rounds = []
+        for _ in range(args.rounds):
+            ort_rows = time_ort(sessions, args.runs)
+            rounds.append((ort_rows, run_wgpu(args.runs)))
+        print(f"onnxruntime {ort.__version__} fp32 on {THREADS} CPU threads")
+        print(rounds_table(rounds))
+        return
+    ort_out = {"onnxruntime": ort.__version__, "threads": THREADS, "rows": time_ort(sessions, args.runs)}
     print(json.dumps(ort_out))
     if args.with_wgpu:
-        print(markdown_table(ort_out, run_wgpu(), args.runs))
+        print(markdown_table(ort_out, run_wgpu(args.runs), args.runs))
 
 
 if __name__ == "__main__":

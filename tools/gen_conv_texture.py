@@ -35,7 +35,7 @@ def common(src: str, input_decl: str) -> str:
     n = next(i for i, line in enumerate(lines) if not line.startswith("//"))
     out = "\n".join(lines[:n] + NOTE + lines[n:])
     assert input_decl in out, input_decl
-    out = out.replace(input_decl, "@group(0) @binding(1) var xt: texture_3d<f32>;")
+    out = out.replace(input_decl, "@group(0) @binding(1) var xt: texture_storage_3d<rgba32float, read>;")
     decl = "@group(0) @binding(2) var<storage, read> wf: array<f32>;"
     assert decl in out
     out = out.replace(decl, WEIGHTS)
@@ -128,7 +128,7 @@ def tiled3x3() -> str:
 def texel(m: re.Match) -> str:
     r = int(m.group(1) or 0)
     c = int(m.group(2))
-    return f"textureLoad(xt, vec3i(tx + {c}, ty + {r}, layer), 0)"
+    return f"textureLoad(xt, vec3i(tx + {c}, ty + {r}, layer))"
 
 
 def row9() -> str:
@@ -147,7 +147,7 @@ def row9() -> str:
         idx = [int(k) for k in re.findall(r"let r(\d+) = xp\[xi \+ \d+u\];", block)]
         assert idx == list(range(len(idx))) and len(idx) % 4 == 0, idx
         texels = [
-            f"            let t{j} = textureLoad(xt, vec3i(i32(x0 / 4u) + {j}, i32(oy + ky), layer), 0);"
+            f"            let t{j} = textureLoad(xt, vec3i(i32(x0 / 4u) + {j}, i32(oy + ky), layer));"
             for j in range(len(idx) // 4)
         ]
         values = [f"            let r{k} = t{k // 4}.{'xyzw'[k % 4]};" for k in idx]
@@ -180,7 +180,7 @@ struct Params {
 @group(0) @binding(0) var<uniform> p: Params;
 // The activation as a pipeline constant: on lavapipe a switch on a uniform value runs every case.
 override ACT: u32 = 0u;
-@group(0) @binding(1) var xt: texture_3d<f32>;
+@group(0) @binding(1) var xt: texture_storage_3d<rgba32float, read>;
 // [blocks][cin][9][16] for the window of channel blocks cob0 .. cob0 + nblk
 @group(0) @binding(2) var<uniform> wf: array<vec4f, 4096>;
 @group(0) @binding(3) var<storage, read> bias: array<f32>;
@@ -222,7 +222,7 @@ def stride2() -> str:
         "            let ty = i32(oy * 2u + ky);",
     ]
     for t in range(5):
-        lines.append(f"            let t{t} = textureLoad(xt, vec3i(tx + {t}, ty, layer), 0);")
+        lines.append(f"            let t{t} = textureLoad(xt, vec3i(tx + {t}, ty, layer));")
     for k in range(20):
         lines.append(f"            let r{k} = t{k // 4}.{'xyzw'[k % 4]};")
     for i in range((3 * m // 4 + 7) // 8):
@@ -281,7 +281,7 @@ def fused(out: str, entry: str) -> str:
 def tiled3x3_fused() -> str:
     out = tiled3x3()
     for r in range(4):
-        old = "".join(f"        let r{r}_{c} = textureLoad(xt, vec3i(tx + {c}, ty + {r}, layer), 0);\n" for c in range(3))
+        old = "".join(f"        let r{r}_{c} = textureLoad(xt, vec3i(tx + {c}, ty + {r}, layer));\n" for c in range(3))
         new = f"        let q{r} = window12(tx, ty + {r}, layer);\n" + "".join(
             f"        let r{r}_{c} = q{r}.{'abc'[c]};\n" for c in range(3))
         assert old in out, old
@@ -292,7 +292,7 @@ def tiled3x3_fused() -> str:
 
 def stride2_fused() -> str:
     out = stride2()
-    old = "".join(f"            let t{t} = textureLoad(xt, vec3i(tx + {t}, ty, layer), 0);\n" for t in range(5))
+    old = "".join(f"            let t{t} = textureLoad(xt, vec3i(tx + {t}, ty, layer));\n" for t in range(5))
     new = "            let q = window20(tx, ty, layer);\n" + "".join(f"            let t{t} = q.{'abcde'[t]};\n" for t in range(5))
     assert old in out
     out = out.replace(old, new)
@@ -315,7 +315,7 @@ def row9_fused() -> str:
             lines.append(f"{ind}let t{j} = edge4(u{j}, u{j - 1}, {p2}, 4 * (tx0 + {j}));")
         return "\n".join(lines) + "\n"
 
-    out, count = re.subn(r"(            let t\d+ = textureLoad\(xt, vec3i\(i32\(x0 / 4u\) \+ \d+, i32\(oy \+ ky\), layer\), 0\);\n)+", window, out)
+    out, count = re.subn(r"(            let t\d+ = textureLoad\(xt, vec3i\(i32\(x0 / 4u\) \+ \d+, i32\(oy \+ ky\), layer\)\);\n)+", window, out)
     assert count == 2, count
     assert "textureLoad" not in out
     out = fused(out, "conv_row9_m8")

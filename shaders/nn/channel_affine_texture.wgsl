@@ -10,9 +10,9 @@ struct Params {
 // Pipeline constants: on lavapipe a branch on a uniform value runs both sides.
 override ACT: u32 = 0u;
 override RESIDUAL: bool = false;
-@group(0) @binding(1) var x: texture_3d<f32>;
+@group(0) @binding(1) var x: texture_storage_3d<rgba32float, read>;
 // Added after the activation when RESIDUAL (a feature-map texture of the same shape).
-@group(0) @binding(7) var residual: texture_3d<f32>;
+@group(0) @binding(7) var residual: texture_storage_3d<rgba32float, read>;
 
 // The texel `k` of this workgroup's plane, transformed; `valid` false past the plane.
 struct Texel {
@@ -44,10 +44,10 @@ fn texel(wid: u32, li: u32, k: u32, pf: vec4f) -> Texel {
     t.y = i / w4;
     let f = pf.xyz;
     let at = vec3i(i32(t.x4), i32(t.y), i32(t.plane));
-    let v = fma(textureLoad(x, at, 0) - vec4f(f.x), vec4f(f.y), vec4f(f.z));
+    let v = fma(textureLoad(x, at) - vec4f(f.x), vec4f(f.y), vec4f(f.z));
     t.v = vec4f(activate(v.x, ACT), activate(v.y, ACT), activate(v.z, ACT), activate(v.w, ACT));
     if (RESIDUAL) {
-        t.v += textureLoad(residual, at, 0);
+        t.v += textureLoad(residual, at);
     }
     return t;
 }

@@ -18,7 +18,7 @@ struct Params {
 // The activation as a pipeline constant: on lavapipe a switch on a uniform value runs every case.
 override ACT: u32 = 0u;
 // [n][cin][hp][wp4] vec4s, zero or reflect padding already applied.
-@group(0) @binding(1) var xt: texture_3d<f32>;
+@group(0) @binding(1) var xt: texture_storage_3d<rgba32float, read>;
 // [cout/8][cin][9][8]: the 8 output channels of a tap side by side.
 @group(0) @binding(2) var<uniform> wf: array<vec4f, 4096>;
 @group(0) @binding(3) var<storage, read> bias: array<f32>;
@@ -82,18 +82,18 @@ fn conv3x3_texture(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nw
     let tx = i32(xq);
     var wi = wk.blk * p.cin * 9u * 2u;
     for (var ci = 0u; ci < p.cin; ci++) {
-        let r0_0 = textureLoad(xt, vec3i(tx + 0, ty + 0, layer), 0);
-        let r0_1 = textureLoad(xt, vec3i(tx + 1, ty + 0, layer), 0);
-        let r0_2 = textureLoad(xt, vec3i(tx + 2, ty + 0, layer), 0);
-        let r1_0 = textureLoad(xt, vec3i(tx + 0, ty + 1, layer), 0);
-        let r1_1 = textureLoad(xt, vec3i(tx + 1, ty + 1, layer), 0);
-        let r1_2 = textureLoad(xt, vec3i(tx + 2, ty + 1, layer), 0);
-        let r2_0 = textureLoad(xt, vec3i(tx + 0, ty + 2, layer), 0);
-        let r2_1 = textureLoad(xt, vec3i(tx + 1, ty + 2, layer), 0);
-        let r2_2 = textureLoad(xt, vec3i(tx + 2, ty + 2, layer), 0);
-        let r3_0 = textureLoad(xt, vec3i(tx + 0, ty + 3, layer), 0);
-        let r3_1 = textureLoad(xt, vec3i(tx + 1, ty + 3, layer), 0);
-        let r3_2 = textureLoad(xt, vec3i(tx + 2, ty + 3, layer), 0);
+        let r0_0 = textureLoad(xt, vec3i(tx + 0, ty + 0, layer));
+        let r0_1 = textureLoad(xt, vec3i(tx + 1, ty + 0, layer));
+        let r0_2 = textureLoad(xt, vec3i(tx + 2, ty + 0, layer));
+        let r1_0 = textureLoad(xt, vec3i(tx + 0, ty + 1, layer));
+        let r1_1 = textureLoad(xt, vec3i(tx + 1, ty + 1, layer));
+        let r1_2 = textureLoad(xt, vec3i(tx + 2, ty + 1, layer));
+        let r2_0 = textureLoad(xt, vec3i(tx + 0, ty + 2, layer));
+        let r2_1 = textureLoad(xt, vec3i(tx + 1, ty + 2, layer));
+        let r2_2 = textureLoad(xt, vec3i(tx + 2, ty + 2, layer));
+        let r3_0 = textureLoad(xt, vec3i(tx + 0, ty + 3, layer));
+        let r3_1 = textureLoad(xt, vec3i(tx + 1, ty + 3, layer));
+        let r3_2 = textureLoad(xt, vec3i(tx + 2, ty + 3, layer));
         let g0 = wf[wi + 0u + lane % 8u];
         let g1 = wf[wi + 8u + lane % 8u];
         let g2 = wf[wi + 16u + lane % 8u];

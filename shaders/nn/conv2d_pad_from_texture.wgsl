@@ -11,7 +11,7 @@ struct Params {
 @group(0) @binding(0) var<uniform> p: Params;
 // The activation as a pipeline constant: a switch on a uniform runs every case on lavapipe.
 override ACT: u32 = 0u;
-@group(0) @binding(1) var x: texture_3d<f32>;
+@group(0) @binding(1) var x: texture_storage_3d<rgba32float, read>;
 @group(0) @binding(6) var out: texture_storage_3d<rgba32float, write>;
 
 // Texture column of padded column xx (upsampled coordinates in, source out), or -1 for a zero.
@@ -59,11 +59,11 @@ fn pad_from_texture(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) n
         }
     }
     let last = i32(((p.w >> p.up_log2) + 3u) / 4u) - 1;
-    let t0 = textureLoad(x, vec3i(min(first, last), ty, i32(g)), 0);
-    let t1 = textureLoad(x, vec3i(min(first + 1, last), ty, i32(g)), 0);
-    let t2 = textureLoad(x, vec3i(min(first + 2, last), ty, i32(g)), 0);
-    let t3 = textureLoad(x, vec3i(min(first + 3, last), ty, i32(g)), 0);
-    let t4 = textureLoad(x, vec3i(min(first + 4, last), ty, i32(g)), 0);
+    let t0 = textureLoad(x, vec3i(min(first, last), ty, i32(g)));
+    let t1 = textureLoad(x, vec3i(min(first + 1, last), ty, i32(g)));
+    let t2 = textureLoad(x, vec3i(min(first + 2, last), ty, i32(g)));
+    let t3 = textureLoad(x, vec3i(min(first + 3, last), ty, i32(g)));
+    let t4 = textureLoad(x, vec3i(min(first + 4, last), ty, i32(g)));
     for (var t = 0u; t < 4u; t++) {
         let xx = x0 + 4u * t;
         if (xx < p.wp) {

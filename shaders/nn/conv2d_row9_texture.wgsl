@@ -22,7 +22,7 @@ struct Params {
 // The activation as a pipeline constant: on lavapipe a switch on a uniform value runs every case.
 override ACT: u32 = 0u;
 // [n][cin][hp][wp], padding already applied.
-@group(0) @binding(1) var xt: texture_3d<f32>;
+@group(0) @binding(1) var xt: texture_storage_3d<rgba32float, read>;
 // [groups][ncob][cin_g][81][M]
 @group(0) @binding(2) var<uniform> wf: array<vec4f, 4096>;
 @group(0) @binding(3) var<storage, read> bias: array<f32>;
@@ -84,12 +84,12 @@ fn conv_row9_m8_texture(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroup
     for (var ci = 0u; ci < p.cin_g; ci++) {
         let layer = i32(n * p.cin + g * p.cin_g + ci);
         for (var ky = 0u; ky < 9u; ky++) {
-            let t0 = textureLoad(xt, vec3i(i32(x0 / 4u) + 0, i32(oy + ky), layer), 0);
-            let t1 = textureLoad(xt, vec3i(i32(x0 / 4u) + 1, i32(oy + ky), layer), 0);
-            let t2 = textureLoad(xt, vec3i(i32(x0 / 4u) + 2, i32(oy + ky), layer), 0);
-            let t3 = textureLoad(xt, vec3i(i32(x0 / 4u) + 3, i32(oy + ky), layer), 0);
-            let t4 = textureLoad(xt, vec3i(i32(x0 / 4u) + 4, i32(oy + ky), layer), 0);
-            let t5 = textureLoad(xt, vec3i(i32(x0 / 4u) + 5, i32(oy + ky), layer), 0);
+            let t0 = textureLoad(xt, vec3i(i32(x0 / 4u) + 0, i32(oy + ky), layer));
+            let t1 = textureLoad(xt, vec3i(i32(x0 / 4u) + 1, i32(oy + ky), layer));
+            let t2 = textureLoad(xt, vec3i(i32(x0 / 4u) + 2, i32(oy + ky), layer));
+            let t3 = textureLoad(xt, vec3i(i32(x0 / 4u) + 3, i32(oy + ky), layer));
+            let t4 = textureLoad(xt, vec3i(i32(x0 / 4u) + 4, i32(oy + ky), layer));
+            let t5 = textureLoad(xt, vec3i(i32(x0 / 4u) + 5, i32(oy + ky), layer));
             let r0 = t0.x;
             let r1 = t0.y;
             let r2 = t0.z;
@@ -584,16 +584,16 @@ fn conv_row9_m4_texture(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroup
     for (var ci = 0u; ci < p.cin_g; ci++) {
         let layer = i32(n * p.cin + g * p.cin_g + ci);
         for (var ky = 0u; ky < 9u; ky++) {
-            let t0 = textureLoad(xt, vec3i(i32(x0 / 4u) + 0, i32(oy + ky), layer), 0);
-            let t1 = textureLoad(xt, vec3i(i32(x0 / 4u) + 1, i32(oy + ky), layer), 0);
-            let t2 = textureLoad(xt, vec3i(i32(x0 / 4u) + 2, i32(oy + ky), layer), 0);
-            let t3 = textureLoad(xt, vec3i(i32(x0 / 4u) + 3, i32(oy + ky), layer), 0);
-            let t4 = textureLoad(xt, vec3i(i32(x0 / 4u) + 4, i32(oy + ky), layer), 0);
-            let t5 = textureLoad(xt, vec3i(i32(x0 / 4u) + 5, i32(oy + ky), layer), 0);
-            let t6 = textureLoad(xt, vec3i(i32(x0 / 4u) + 6, i32(oy + ky), layer), 0);
-            let t7 = textureLoad(xt, vec3i(i32(x0 / 4u) + 7, i32(oy + ky), layer), 0);
-            let t8 = textureLoad(xt, vec3i(i32(x0 / 4u) + 8, i32(oy + ky), layer), 0);
-            let t9 = textureLoad(xt, vec3i(i32(x0 / 4u) + 9, i32(oy + ky), layer), 0);
+            let t0 = textureLoad(xt, vec3i(i32(x0 / 4u) + 0, i32(oy + ky), layer));
+            let t1 = textureLoad(xt, vec3i(i32(x0 / 4u) + 1, i32(oy + ky), layer));
+            let t2 = textureLoad(xt, vec3i(i32(x0 / 4u) + 2, i32(oy + ky), layer));
+            let t3 = textureLoad(xt, vec3i(i32(x0 / 4u) + 3, i32(oy + ky), layer));
+            let t4 = textureLoad(xt, vec3i(i32(x0 / 4u) + 4, i32(oy + ky), layer));
+            let t5 = textureLoad(xt, vec3i(i32(x0 / 4u) + 5, i32(oy + ky), layer));
+            let t6 = textureLoad(xt, vec3i(i32(x0 / 4u) + 6, i32(oy + ky), layer));
+            let t7 = textureLoad(xt, vec3i(i32(x0 / 4u) + 7, i32(oy + ky), layer));
+            let t8 = textureLoad(xt, vec3i(i32(x0 / 4u) + 8, i32(oy + ky), layer));
+            let t9 = textureLoad(xt, vec3i(i32(x0 / 4u) + 9, i32(oy + ky), layer));
             let r0 = t0.x;
             let r1 = t0.y;
             let r2 = t0.z;

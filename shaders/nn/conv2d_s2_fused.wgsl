@@ -19,7 +19,7 @@ struct Params {
 @group(0) @binding(0) var<uniform> p: Params;
 // The activation as a pipeline constant: on lavapipe a switch on a uniform value runs every case.
 override ACT: u32 = 0u;
-@group(0) @binding(1) var xt: texture_3d<f32>;
+@group(0) @binding(1) var xt: texture_storage_3d<rgba32float, read>;
 // [blocks][cin][9][16] for the window of channel blocks cob0 .. cob0 + nblk
 @group(0) @binding(2) var<uniform> wf: array<vec4f, 4096>;
 @group(0) @binding(3) var<storage, read> bias: array<f32>;

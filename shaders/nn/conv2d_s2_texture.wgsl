@@ -15,7 +15,7 @@ struct Params {
 @group(0) @binding(0) var<uniform> p: Params;
 // The activation as a pipeline constant: on lavapipe a switch on a uniform value runs every case.
 override ACT: u32 = 0u;
-@group(0) @binding(1) var xt: texture_3d<f32>;
+@group(0) @binding(1) var xt: texture_storage_3d<rgba32float, read>;
 // [blocks][cin][9][16] for the window of channel blocks cob0 .. cob0 + nblk
 @group(0) @binding(2) var<uniform> wf: array<vec4f, 4096>;
 @group(0) @binding(3) var<storage, read> bias: array<f32>;
@@ -77,11 +77,11 @@ fn conv_s2_texture(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nw
         let layer = i32(n * p.cin + ci);
         for (var ky = 0u; ky < 3u; ky++) {
             let ty = i32(oy * 2u + ky);
-            let t0 = textureLoad(xt, vec3i(tx + 0, ty, layer), 0);
-            let t1 = textureLoad(xt, vec3i(tx + 1, ty, layer), 0);
-            let t2 = textureLoad(xt, vec3i(tx + 2, ty, layer), 0);
-            let t3 = textureLoad(xt, vec3i(tx + 3, ty, layer), 0);
-            let t4 = textureLoad(xt, vec3i(tx + 4, ty, layer), 0);
+            let t0 = textureLoad(xt, vec3i(tx + 0, ty, layer));
+            let t1 = textureLoad(xt, vec3i(tx + 1, ty, layer));
+            let t2 = textureLoad(xt, vec3i(tx + 2, ty, layer));
+            let t3 = textureLoad(xt, vec3i(tx + 3, ty, layer));
+            let t4 = textureLoad(xt, vec3i(tx + 4, ty, layer));
             let r0 = t0.x;
             let r1 = t0.y;
             let r2 = t0.z;

@@ -6,7 +6,7 @@
 // with subgroupAdd: on lavapipe a workgroup-memory tree with barriers cost more than the fetches.
 struct StatsParams { c: u32, h: u32, w: u32, segs: u32, groups: u32, _p0: u32, _p1: u32, _p2: u32 }
 @group(0) @binding(0) var<uniform> sp: StatsParams;
-@group(0) @binding(1) var sx: texture_3d<f32>;
+@group(0) @binding(1) var sx: texture_storage_3d<rgba32float, read>;
 @group(0) @binding(2) var<storage, read_write> mean_out: array<f32>;
 @group(0) @binding(3) var<storage, read_write> var_out: array<f32>;
 
@@ -23,7 +23,7 @@ fn stats_texture(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg:
     // The shift: the mean of the first elements of 8 rows spread over the first plane.
     var probe = 0.0;
     for (var k = 0u; k < 8u; k++) {
-        probe += textureLoad(sx, vec3i(0, i32(k * sp.h / 8u), i32(gi)), 0).x;
+        probe += textureLoad(sx, vec3i(0, i32(k * sp.h / 8u), i32(gi))).x;
     }
     let shift = vec4f(probe / 8.0);
     var s1 = vec4f(0.0);
@@ -35,7 +35,7 @@ fn stats_texture(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg:
             let y = i / w4;
             // Columns past w hold nothing.
             let keep = vec4u(4u * x4) + vec4u(0u, 1u, 2u, 3u) < vec4u(sp.w);
-            let d = select(vec4f(0.0), textureLoad(sx, vec3i(i32(x4), i32(y), plane), 0) - shift, keep);
+            let d = select(vec4f(0.0), textureLoad(sx, vec3i(i32(x4), i32(y), plane)) - shift, keep);
             s1 += d;
             s2 = fma(d, d, s2);
         }

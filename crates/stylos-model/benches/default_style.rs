@@ -71,6 +71,11 @@ fn main() {
         .find_map(|a| a.strip_prefix("--runs="))
         .and_then(|v| v.parse().ok())
         .unwrap_or(5);
+    // --only=transform: run only the rows whose network name starts with this (for profiling).
+    let only = args
+        .iter()
+        .find_map(|a| a.strip_prefix("--only="))
+        .unwrap_or("");
     let ctx = GpuContext::new(&GpuOptions {
         profile: std::env::var_os("STYLOS_PROFILE").is_some(),
         ..Default::default()
@@ -90,14 +95,20 @@ fn main() {
     let mut rows: Vec<(&str, usize, f64)> = Vec::new();
 
     let x = Tensor::from_f32(&ctx, &[1, 3, 256, 256], &image(1, 256)).unwrap();
-    rows.push((
-        "predict",
-        256,
-        time(&ctx, runs, "predict 256", &|b| {
-            predictor.record(b, &x, None).unwrap()
-        }),
-    ));
+    let wanted = |net: &str| net.starts_with(only);
+    if wanted("predict") {
+        rows.push((
+            "predict",
+            256,
+            time(&ctx, runs, "predict 256", &|b| {
+                predictor.record(b, &x, None).unwrap()
+            }),
+        ));
+    }
     for side in [256, 384, 512] {
+        if !wanted(&format!("transform{side}")) {
+            continue;
+        }
         let x = Tensor::from_f32(&ctx, &[1, 3, side, side], &image(1, side)).unwrap();
         let label = format!("transform {side}");
         rows.push((
@@ -112,14 +123,16 @@ fn main() {
         ));
     }
     let x = Tensor::from_f32(&ctx, &[1, 3, 384, 384], &image(1, 384)).unwrap();
-    rows.push((
-        "ms26",
-        384,
-        time(&ctx, runs, "ms26 384", &|b| {
-            let p = ms26.record_params(b, &mix).unwrap();
-            ms26.record(b, &x, &p, &NormMode::Image).unwrap()
-        }),
-    ));
+    if wanted("ms26") {
+        rows.push((
+            "ms26",
+            384,
+            time(&ctx, runs, "ms26 384", &|b| {
+                let p = ms26.record_params(b, &mix).unwrap();
+                ms26.record(b, &x, &p, &NormMode::Image).unwrap()
+            }),
+        ));
+    }
 
     if json {
         let r: Vec<String> = rows

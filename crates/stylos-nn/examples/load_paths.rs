@@ -17,12 +17,13 @@ const HEADER: &str = r#"
 @group(0) @binding(5) var tex3: texture_3d<f32>;
 @group(0) @binding(6) var stex: texture_storage_3d<rgba32float, write>;
 @group(0) @binding(7) var<storage, read_write> outv: array<vec4f>;
+@group(0) @binding(8) var rtex3: texture_storage_3d<rgba32float, read>;
 var<workgroup> sh: array<f32, 1024>;
 override K: u32 = 1024u;
 fn sink(g: u32, a: vec4f) {
     let s = a.x + a.y + a.z + a.w;
     if (s == 12345.678) {
-        out[0] = xs[0] + xv[0].x + u[0].x + textureLoad(tex, vec2i(0), 0).x + sh[0] + textureLoad(tex3, vec3i(0), 0).x + outv[0].x;
+        out[0] = xs[0] + xv[0].x + u[0].x + textureLoad(tex, vec2i(0), 0).x + sh[0] + textureLoad(tex3, vec3i(0), 0).x + outv[0].x + textureLoad(rtex3, vec3i(0)).x;
         textureStore(stex, vec3i(0), a);
     }
     out[g] = s;
@@ -75,6 +76,16 @@ fn variants() -> Vec<(&'static str, String, u32)> {
             rep(&|k| {
                 format!(
                     "a{} += textureLoad(tex3, vec3i(i32(g & 63u), i32((i + {k}u * 16u) & 63u), i32((g >> 6u) & 63u)), 0);",
+                    k % 8
+                )
+            }),
+            16,
+        ),
+        (
+            "storage texture3d read vec4 varying",
+            rep(&|k| {
+                format!(
+                    "a{} += textureLoad(rtex3, vec3i(i32(g & 63u), i32((i + {k}u * 16u) & 63u), i32((g >> 6u) & 63u)));",
                     k % 8
                 )
             }),
@@ -239,7 +250,9 @@ fn main() {
     };
     let t3 = mk3(wgpu::TextureUsages::TEXTURE_BINDING);
     let s3 = mk3(wgpu::TextureUsages::STORAGE_BINDING);
+    let r3 = mk3(wgpu::TextureUsages::STORAGE_BINDING);
     let v3 = t3.create_view(&Default::default());
+    let rv3 = r3.create_view(&Default::default());
     let sv3 = s3.create_view(&Default::default());
     let outv = d.create_buffer(&wgpu::BufferDescriptor {
         label: None,
@@ -302,6 +315,10 @@ fn main() {
                 wgpu::BindGroupEntry {
                     binding: 7,
                     resource: outv.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 8,
+                    resource: wgpu::BindingResource::TextureView(&rv3),
                 },
             ],
         });

@@ -30,7 +30,7 @@ fn src_row(yp: i32) -> vec2i {
 
 // Texel x4 of a row (clamped to the row), transformed; zeros on a zero-padding row.
 fn src_texel(x4: i32, row: vec2i, plane: i32, f: vec4f) -> vec4f {
-    let v = fma(textureLoad(xt, vec3i(clamp(x4, 0, src.w4 - 1), row.x, plane), 0) - vec4f(f.x), vec4f(f.y), vec4f(f.z));
+    let v = fma(textureLoad(xt, vec3i(clamp(x4, 0, src.w4 - 1), row.x, plane)) - vec4f(f.x), vec4f(f.y), vec4f(f.z));
     let y = vec4f(activate(v.x, ACT_IN), activate(v.y, ACT_IN), activate(v.z, ACT_IN), activate(v.w, ACT_IN));
     return select(vec4f(0.0), y, row.y != 0);
 }
