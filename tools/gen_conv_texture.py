@@ -278,6 +278,95 @@ def fused(out: str, entry: str) -> str:
     return out + "//!include nn/common/conv_window.part.wgsl\n"
 
 
+def fused3x3_entry(m: int) -> str:
+    """A fused 3x3 entry point for M = `m` output channels (a multiple of 4) x 2 rows x 8 pixels per
+    invocation, written out directly in the same shape as the M = 8 entry derived from the texture
+    variant: the window is fetched and transformed once per input channel for all M channels, so more
+    channels per invocation spend a smaller share of the time on it. Packed weights
+    [cout/M][cin][9][M]: each tap's M weights are M/4 vec4s, vec4 k of an input channel loaded by lane
+    k % 8 of load k / 8."""
+    mv = m // 4
+    per_cin = 9 * mv
+    name = f"conv3x3_m{m}_fused"
+    lines = [
+        "@compute @workgroup_size(64)",
+        f"fn {name}(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u, "
+        "@builtin(local_invocation_index) li: u32, @builtin(subgroup_invocation_id) lane: u32) {",
+        "    let wk = conv_work(wg.x + wg.y * nwg.x, li, WG, p.rows_b * p.xb, p.ncob, p.n_img);",
+        "    let n = wk.n;",
+        "    let cob = wk.blk + p.cob0;",
+        "    let it = wk.item;",
+        "    let oy0 = (it / p.xb) * R;",
+        "    let xq = (it % p.xb) * 2u;",
+    ]
+    for c in range(m):
+        for r in range(2):
+            for j in range(2):
+                lines.append(f"    var a{c}_{r}_{j} = vec4f(0.0);")
+    lines += [
+        "    var layer = i32(n * p.cin);",
+        "    let ty = i32(oy0);",
+        "    let tx = i32(xq);",
+        f"    var wi = wk.blk * p.cin * {per_cin}u;",
+        "    for (var ci = 0u; ci < p.cin; ci++) {",
+    ]
+    for r in range(4):
+        lines.append(f"        let q{r} = window12(tx, ty + {r}, layer);")
+        lines += [f"        let r{r}_{c} = q{r}.{'abc'[c]};" for c in range(3)]
+    full, rest = divmod(per_cin, 8)
+    for i in range(full):
+        lines.append(f"        let g{i} = wf[wi + {8 * i}u + lane % 8u];")
+    if rest:
+        lines.append(f"        let g{full} = wf[wi + {8 * full}u + lane % {rest}u];")
+    for t in range(9):
+        ky, kx = divmod(t, 3)
+        for h in range(mv):
+            k = t * mv + h
+            parts = ", ".join(f"subgroupBroadcast(g{k // 8}.{comp}, {k % 8}u)" for comp in "xyzw")
+            lines.append(f"        let w{h}_t{t} = vec4f({parts});")
+        for r in range(2):
+            for j in range(2):
+                src = f"r{r + ky}"
+                a0, a1 = f"{src}_{j}", f"{src}_{j + 1}"
+                expr = {0: a0, 1: f"vec4f({a0}.yzw, {a1}.x)", 2: f"vec4f({a0}.zw, {a1}.xy)"}[kx]
+                lines.append(f"        let v{r}_{j}_t{t} = {expr};")
+    fmas = {}
+    for r in range(2):
+        for j in range(2):
+            for c in range(m):
+                h, comp = divmod(c, 4)
+                acc = f"a{c}_{r}_{j}"
+                fmas[acc] = [f"        {acc} = fma(vec4f(w{h}_t{t}.{'xyzw'[comp]}), v{r}_{j}_t{t}, {acc});" for t in range(9)]
+    lines += interleaved(fmas)
+    lines += [
+        "        layer += 1;",
+        f"        wi += {per_cin}u;",
+        "    }",
+        "    if (!wk.valid) {",
+        "        return;",
+        "    }",
+        "    let x0 = xq * 4u;",
+    ]
+    for c in range(m):
+        lines += [
+            f"    if (cob * {m}u + {c}u < p.cout) {{",
+            f"        let co = cob * {m}u + {c}u;",
+            "        let b = select(0.0, bias[co], p.has_bias != 0u);",
+            "        let plane = i32((p.n0 + n) * p.cout + co);",
+        ]
+        for r in range(2):
+            lines += [
+                f"        if (oy0 + {r}u < p.ho) {{",
+                f"            let rb = vec2i(i32(oy0 + {r}u), plane);",
+                f"            store4(rb, x0 + 0u, a{c}_{r}_0, b);",
+                f"            store4(rb, x0 + 4u, a{c}_{r}_1, b);",
+                "        }",
+            ]
+        lines.append("    }")
+    lines.append("}")
+    return "\n".join(lines) + "\n"
+
+
 def tiled3x3_fused() -> str:
     out = tiled3x3()
     for r in range(4):
@@ -287,6 +376,8 @@ def tiled3x3_fused() -> str:
         assert old in out, old
         out = out.replace(old, new)
     assert "textureLoad" not in out
+    head, tail = out.split("\n//!include", 1)
+    out = head + "\n\n// Wide variant: 16 output channels per invocation (layers of 16 or more channels).\n" + fused3x3_entry(16) + "\n//!include" + tail
     return fused(out, "conv3x3")
 
 

@@ -576,6 +576,1003 @@ fn conv3x3_fused(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg:
     }
 }
 
+
+// Wide variant: 16 output channels per invocation (layers of 16 or more channels).
+@compute @workgroup_size(64)
+fn conv3x3_m16_fused(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u, @builtin(local_invocation_index) li: u32, @builtin(subgroup_invocation_id) lane: u32) {
+    let wk = conv_work(wg.x + wg.y * nwg.x, li, WG, p.rows_b * p.xb, p.ncob, p.n_img);
+    let n = wk.n;
+    let cob = wk.blk + p.cob0;
+    let it = wk.item;
+    let oy0 = (it / p.xb) * R;
+    let xq = (it % p.xb) * 2u;
+    var a0_0_0 = vec4f(0.0);
+    var a0_0_1 = vec4f(0.0);
+    var a0_1_0 = vec4f(0.0);
+    var a0_1_1 = vec4f(0.0);
+    var a1_0_0 = vec4f(0.0);
+    var a1_0_1 = vec4f(0.0);
+    var a1_1_0 = vec4f(0.0);
+    var a1_1_1 = vec4f(0.0);
+    var a2_0_0 = vec4f(0.0);
+    var a2_0_1 = vec4f(0.0);
+    var a2_1_0 = vec4f(0.0);
+    var a2_1_1 = vec4f(0.0);
+    var a3_0_0 = vec4f(0.0);
+    var a3_0_1 = vec4f(0.0);
+    var a3_1_0 = vec4f(0.0);
+    var a3_1_1 = vec4f(0.0);
+    var a4_0_0 = vec4f(0.0);
+    var a4_0_1 = vec4f(0.0);
+    var a4_1_0 = vec4f(0.0);
+    var a4_1_1 = vec4f(0.0);
+    var a5_0_0 = vec4f(0.0);
+    var a5_0_1 = vec4f(0.0);
+    var a5_1_0 = vec4f(0.0);
+    var a5_1_1 = vec4f(0.0);
+    var a6_0_0 = vec4f(0.0);
+    var a6_0_1 = vec4f(0.0);
+    var a6_1_0 = vec4f(0.0);
+    var a6_1_1 = vec4f(0.0);
+    var a7_0_0 = vec4f(0.0);
+    var a7_0_1 = vec4f(0.0);
+    var a7_1_0 = vec4f(0.0);
+    var a7_1_1 = vec4f(0.0);
+    var a8_0_0 = vec4f(0.0);
+    var a8_0_1 = vec4f(0.0);
+    var a8_1_0 = vec4f(0.0);
+    var a8_1_1 = vec4f(0.0);
+    var a9_0_0 = vec4f(0.0);
+    var a9_0_1 = vec4f(0.0);
+    var a9_1_0 = vec4f(0.0);
+    var a9_1_1 = vec4f(0.0);
+    var a10_0_0 = vec4f(0.0);
+    var a10_0_1 = vec4f(0.0);
+    var a10_1_0 = vec4f(0.0);
+    var a10_1_1 = vec4f(0.0);
+    var a11_0_0 = vec4f(0.0);
+    var a11_0_1 = vec4f(0.0);
+    var a11_1_0 = vec4f(0.0);
+    var a11_1_1 = vec4f(0.0);
+    var a12_0_0 = vec4f(0.0);
+    var a12_0_1 = vec4f(0.0);
+    var a12_1_0 = vec4f(0.0);
+    var a12_1_1 = vec4f(0.0);
+    var a13_0_0 = vec4f(0.0);
+    var a13_0_1 = vec4f(0.0);
+    var a13_1_0 = vec4f(0.0);
+    var a13_1_1 = vec4f(0.0);
+    var a14_0_0 = vec4f(0.0);
+    var a14_0_1 = vec4f(0.0);
+    var a14_1_0 = vec4f(0.0);
+    var a14_1_1 = vec4f(0.0);
+    var a15_0_0 = vec4f(0.0);
+    var a15_0_1 = vec4f(0.0);
+    var a15_1_0 = vec4f(0.0);
+    var a15_1_1 = vec4f(0.0);
+    var layer = i32(n * p.cin);
+    let ty = i32(oy0);
+    let tx = i32(xq);
+    var wi = wk.blk * p.cin * 36u;
+    for (var ci = 0u; ci < p.cin; ci++) {
+        let q0 = window12(tx, ty + 0, layer);
+        let r0_0 = q0.a;
+        let r0_1 = q0.b;
+        let r0_2 = q0.c;
+        let q1 = window12(tx, ty + 1, layer);
+        let r1_0 = q1.a;
+        let r1_1 = q1.b;
+        let r1_2 = q1.c;
+        let q2 = window12(tx, ty + 2, layer);
+        let r2_0 = q2.a;
+        let r2_1 = q2.b;
+        let r2_2 = q2.c;
+        let q3 = window12(tx, ty + 3, layer);
+        let r3_0 = q3.a;
+        let r3_1 = q3.b;
+        let r3_2 = q3.c;
+        let g0 = wf[wi + 0u + lane % 8u];
+        let g1 = wf[wi + 8u + lane % 8u];
+        let g2 = wf[wi + 16u + lane % 8u];
+        let g3 = wf[wi + 24u + lane % 8u];
+        let g4 = wf[wi + 32u + lane % 4u];
+        let w0_t0 = vec4f(subgroupBroadcast(g0.x, 0u), subgroupBroadcast(g0.y, 0u), subgroupBroadcast(g0.z, 0u), subgroupBroadcast(g0.w, 0u));
+        let w1_t0 = vec4f(subgroupBroadcast(g0.x, 1u), subgroupBroadcast(g0.y, 1u), subgroupBroadcast(g0.z, 1u), subgroupBroadcast(g0.w, 1u));
+        let w2_t0 = vec4f(subgroupBroadcast(g0.x, 2u), subgroupBroadcast(g0.y, 2u), subgroupBroadcast(g0.z, 2u), subgroupBroadcast(g0.w, 2u));
+        let w3_t0 = vec4f(subgroupBroadcast(g0.x, 3u), subgroupBroadcast(g0.y, 3u), subgroupBroadcast(g0.z, 3u), subgroupBroadcast(g0.w, 3u));
+        let v0_0_t0 = r0_0;
+        let v0_1_t0 = r0_1;
+        let v1_0_t0 = r1_0;
+        let v1_1_t0 = r1_1;
+        let w0_t1 = vec4f(subgroupBroadcast(g0.x, 4u), subgroupBroadcast(g0.y, 4u), subgroupBroadcast(g0.z, 4u), subgroupBroadcast(g0.w, 4u));
+        let w1_t1 = vec4f(subgroupBroadcast(g0.x, 5u), subgroupBroadcast(g0.y, 5u), subgroupBroadcast(g0.z, 5u), subgroupBroadcast(g0.w, 5u));
+        let w2_t1 = vec4f(subgroupBroadcast(g0.x, 6u), subgroupBroadcast(g0.y, 6u), subgroupBroadcast(g0.z, 6u), subgroupBroadcast(g0.w, 6u));
+        let w3_t1 = vec4f(subgroupBroadcast(g0.x, 7u), subgroupBroadcast(g0.y, 7u), subgroupBroadcast(g0.z, 7u), subgroupBroadcast(g0.w, 7u));
+        let v0_0_t1 = vec4f(r0_0.yzw, r0_1.x);
+        let v0_1_t1 = vec4f(r0_1.yzw, r0_2.x);
+        let v1_0_t1 = vec4f(r1_0.yzw, r1_1.x);
+        let v1_1_t1 = vec4f(r1_1.yzw, r1_2.x);
+        let w0_t2 = vec4f(subgroupBroadcast(g1.x, 0u), subgroupBroadcast(g1.y, 0u), subgroupBroadcast(g1.z, 0u), subgroupBroadcast(g1.w, 0u));
+        let w1_t2 = vec4f(subgroupBroadcast(g1.x, 1u), subgroupBroadcast(g1.y, 1u), subgroupBroadcast(g1.z, 1u), subgroupBroadcast(g1.w, 1u));
+        let w2_t2 = vec4f(subgroupBroadcast(g1.x, 2u), subgroupBroadcast(g1.y, 2u), subgroupBroadcast(g1.z, 2u), subgroupBroadcast(g1.w, 2u));
+        let w3_t2 = vec4f(subgroupBroadcast(g1.x, 3u), subgroupBroadcast(g1.y, 3u), subgroupBroadcast(g1.z, 3u), subgroupBroadcast(g1.w, 3u));
+        let v0_0_t2 = vec4f(r0_0.zw, r0_1.xy);
+        let v0_1_t2 = vec4f(r0_1.zw, r0_2.xy);
+        let v1_0_t2 = vec4f(r1_0.zw, r1_1.xy);
+        let v1_1_t2 = vec4f(r1_1.zw, r1_2.xy);
+        let w0_t3 = vec4f(subgroupBroadcast(g1.x, 4u), subgroupBroadcast(g1.y, 4u), subgroupBroadcast(g1.z, 4u), subgroupBroadcast(g1.w, 4u));
+        let w1_t3 = vec4f(subgroupBroadcast(g1.x, 5u), subgroupBroadcast(g1.y, 5u), subgroupBroadcast(g1.z, 5u), subgroupBroadcast(g1.w, 5u));
+        let w2_t3 = vec4f(subgroupBroadcast(g1.x, 6u), subgroupBroadcast(g1.y, 6u), subgroupBroadcast(g1.z, 6u), subgroupBroadcast(g1.w, 6u));
+        let w3_t3 = vec4f(subgroupBroadcast(g1.x, 7u), subgroupBroadcast(g1.y, 7u), subgroupBroadcast(g1.z, 7u), subgroupBroadcast(g1.w, 7u));
+        let v0_0_t3 = r1_0;
+        let v0_1_t3 = r1_1;
+        let v1_0_t3 = r2_0;
+        let v1_1_t3 = r2_1;
+        let w0_t4 = vec4f(subgroupBroadcast(g2.x, 0u), subgroupBroadcast(g2.y, 0u), subgroupBroadcast(g2.z, 0u), subgroupBroadcast(g2.w, 0u));
+        let w1_t4 = vec4f(subgroupBroadcast(g2.x, 1u), subgroupBroadcast(g2.y, 1u), subgroupBroadcast(g2.z, 1u), subgroupBroadcast(g2.w, 1u));
+        let w2_t4 = vec4f(subgroupBroadcast(g2.x, 2u), subgroupBroadcast(g2.y, 2u), subgroupBroadcast(g2.z, 2u), subgroupBroadcast(g2.w, 2u));
+        let w3_t4 = vec4f(subgroupBroadcast(g2.x, 3u), subgroupBroadcast(g2.y, 3u), subgroupBroadcast(g2.z, 3u), subgroupBroadcast(g2.w, 3u));
+        let v0_0_t4 = vec4f(r1_0.yzw, r1_1.x);
+        let v0_1_t4 = vec4f(r1_1.yzw, r1_2.x);
+        let v1_0_t4 = vec4f(r2_0.yzw, r2_1.x);
+        let v1_1_t4 = vec4f(r2_1.yzw, r2_2.x);
+        let w0_t5 = vec4f(subgroupBroadcast(g2.x, 4u), subgroupBroadcast(g2.y, 4u), subgroupBroadcast(g2.z, 4u), subgroupBroadcast(g2.w, 4u));
+        let w1_t5 = vec4f(subgroupBroadcast(g2.x, 5u), subgroupBroadcast(g2.y, 5u), subgroupBroadcast(g2.z, 5u), subgroupBroadcast(g2.w, 5u));
+        let w2_t5 = vec4f(subgroupBroadcast(g2.x, 6u), subgroupBroadcast(g2.y, 6u), subgroupBroadcast(g2.z, 6u), subgroupBroadcast(g2.w, 6u));
+        let w3_t5 = vec4f(subgroupBroadcast(g2.x, 7u), subgroupBroadcast(g2.y, 7u), subgroupBroadcast(g2.z, 7u), subgroupBroadcast(g2.w, 7u));
+        let v0_0_t5 = vec4f(r1_0.zw, r1_1.xy);
+        let v0_1_t5 = vec4f(r1_1.zw, r1_2.xy);
+        let v1_0_t5 = vec4f(r2_0.zw, r2_1.xy);
+        let v1_1_t5 = vec4f(r2_1.zw, r2_2.xy);
+        let w0_t6 = vec4f(subgroupBroadcast(g3.x, 0u), subgroupBroadcast(g3.y, 0u), subgroupBroadcast(g3.z, 0u), subgroupBroadcast(g3.w, 0u));
+        let w1_t6 = vec4f(subgroupBroadcast(g3.x, 1u), subgroupBroadcast(g3.y, 1u), subgroupBroadcast(g3.z, 1u), subgroupBroadcast(g3.w, 1u));
+        let w2_t6 = vec4f(subgroupBroadcast(g3.x, 2u), subgroupBroadcast(g3.y, 2u), subgroupBroadcast(g3.z, 2u), subgroupBroadcast(g3.w, 2u));
+        let w3_t6 = vec4f(subgroupBroadcast(g3.x, 3u), subgroupBroadcast(g3.y, 3u), subgroupBroadcast(g3.z, 3u), subgroupBroadcast(g3.w, 3u));
+        let v0_0_t6 = r2_0;
+        let v0_1_t6 = r2_1;
+        let v1_0_t6 = r3_0;
+        let v1_1_t6 = r3_1;
+        let w0_t7 = vec4f(subgroupBroadcast(g3.x, 4u), subgroupBroadcast(g3.y, 4u), subgroupBroadcast(g3.z, 4u), subgroupBroadcast(g3.w, 4u));
+        let w1_t7 = vec4f(subgroupBroadcast(g3.x, 5u), subgroupBroadcast(g3.y, 5u), subgroupBroadcast(g3.z, 5u), subgroupBroadcast(g3.w, 5u));
+        let w2_t7 = vec4f(subgroupBroadcast(g3.x, 6u), subgroupBroadcast(g3.y, 6u), subgroupBroadcast(g3.z, 6u), subgroupBroadcast(g3.w, 6u));
+        let w3_t7 = vec4f(subgroupBroadcast(g3.x, 7u), subgroupBroadcast(g3.y, 7u), subgroupBroadcast(g3.z, 7u), subgroupBroadcast(g3.w, 7u));
+        let v0_0_t7 = vec4f(r2_0.yzw, r2_1.x);
+        let v0_1_t7 = vec4f(r2_1.yzw, r2_2.x);
+        let v1_0_t7 = vec4f(r3_0.yzw, r3_1.x);
+        let v1_1_t7 = vec4f(r3_1.yzw, r3_2.x);
+        let w0_t8 = vec4f(subgroupBroadcast(g4.x, 0u), subgroupBroadcast(g4.y, 0u), subgroupBroadcast(g4.z, 0u), subgroupBroadcast(g4.w, 0u));
+        let w1_t8 = vec4f(subgroupBroadcast(g4.x, 1u), subgroupBroadcast(g4.y, 1u), subgroupBroadcast(g4.z, 1u), subgroupBroadcast(g4.w, 1u));
+        let w2_t8 = vec4f(subgroupBroadcast(g4.x, 2u), subgroupBroadcast(g4.y, 2u), subgroupBroadcast(g4.z, 2u), subgroupBroadcast(g4.w, 2u));
+        let w3_t8 = vec4f(subgroupBroadcast(g4.x, 3u), subgroupBroadcast(g4.y, 3u), subgroupBroadcast(g4.z, 3u), subgroupBroadcast(g4.w, 3u));
+        let v0_0_t8 = vec4f(r2_0.zw, r2_1.xy);
+        let v0_1_t8 = vec4f(r2_1.zw, r2_2.xy);
+        let v1_0_t8 = vec4f(r3_0.zw, r3_1.xy);
+        let v1_1_t8 = vec4f(r3_1.zw, r3_2.xy);
+        a0_0_0 = fma(vec4f(w0_t0.x), v0_0_t0, a0_0_0);
+        a1_0_0 = fma(vec4f(w0_t0.y), v0_0_t0, a1_0_0);
+        a0_0_0 = fma(vec4f(w0_t1.x), v0_0_t1, a0_0_0);
+        a1_0_0 = fma(vec4f(w0_t1.y), v0_0_t1, a1_0_0);
+        a0_0_0 = fma(vec4f(w0_t2.x), v0_0_t2, a0_0_0);
+        a1_0_0 = fma(vec4f(w0_t2.y), v0_0_t2, a1_0_0);
+        a0_0_0 = fma(vec4f(w0_t3.x), v0_0_t3, a0_0_0);
+        a1_0_0 = fma(vec4f(w0_t3.y), v0_0_t3, a1_0_0);
+        a0_0_0 = fma(vec4f(w0_t4.x), v0_0_t4, a0_0_0);
+        a1_0_0 = fma(vec4f(w0_t4.y), v0_0_t4, a1_0_0);
+        a0_0_0 = fma(vec4f(w0_t5.x), v0_0_t5, a0_0_0);
+        a1_0_0 = fma(vec4f(w0_t5.y), v0_0_t5, a1_0_0);
+        a0_0_0 = fma(vec4f(w0_t6.x), v0_0_t6, a0_0_0);
+        a1_0_0 = fma(vec4f(w0_t6.y), v0_0_t6, a1_0_0);
+        a0_0_0 = fma(vec4f(w0_t7.x), v0_0_t7, a0_0_0);
+        a1_0_0 = fma(vec4f(w0_t7.y), v0_0_t7, a1_0_0);
+        a0_0_0 = fma(vec4f(w0_t8.x), v0_0_t8, a0_0_0);
+        a1_0_0 = fma(vec4f(w0_t8.y), v0_0_t8, a1_0_0);
+        a2_0_0 = fma(vec4f(w0_t0.z), v0_0_t0, a2_0_0);
+        a3_0_0 = fma(vec4f(w0_t0.w), v0_0_t0, a3_0_0);
+        a2_0_0 = fma(vec4f(w0_t1.z), v0_0_t1, a2_0_0);
+        a3_0_0 = fma(vec4f(w0_t1.w), v0_0_t1, a3_0_0);
+        a2_0_0 = fma(vec4f(w0_t2.z), v0_0_t2, a2_0_0);
+        a3_0_0 = fma(vec4f(w0_t2.w), v0_0_t2, a3_0_0);
+        a2_0_0 = fma(vec4f(w0_t3.z), v0_0_t3, a2_0_0);
+        a3_0_0 = fma(vec4f(w0_t3.w), v0_0_t3, a3_0_0);
+        a2_0_0 = fma(vec4f(w0_t4.z), v0_0_t4, a2_0_0);
+        a3_0_0 = fma(vec4f(w0_t4.w), v0_0_t4, a3_0_0);
+        a2_0_0 = fma(vec4f(w0_t5.z), v0_0_t5, a2_0_0);
+        a3_0_0 = fma(vec4f(w0_t5.w), v0_0_t5, a3_0_0);
+        a2_0_0 = fma(vec4f(w0_t6.z), v0_0_t6, a2_0_0);
+        a3_0_0 = fma(vec4f(w0_t6.w), v0_0_t6, a3_0_0);
+        a2_0_0 = fma(vec4f(w0_t7.z), v0_0_t7, a2_0_0);
+        a3_0_0 = fma(vec4f(w0_t7.w), v0_0_t7, a3_0_0);
+        a2_0_0 = fma(vec4f(w0_t8.z), v0_0_t8, a2_0_0);
+        a3_0_0 = fma(vec4f(w0_t8.w), v0_0_t8, a3_0_0);
+        a4_0_0 = fma(vec4f(w1_t0.x), v0_0_t0, a4_0_0);
+        a5_0_0 = fma(vec4f(w1_t0.y), v0_0_t0, a5_0_0);
+        a4_0_0 = fma(vec4f(w1_t1.x), v0_0_t1, a4_0_0);
+        a5_0_0 = fma(vec4f(w1_t1.y), v0_0_t1, a5_0_0);
+        a4_0_0 = fma(vec4f(w1_t2.x), v0_0_t2, a4_0_0);
+        a5_0_0 = fma(vec4f(w1_t2.y), v0_0_t2, a5_0_0);
+        a4_0_0 = fma(vec4f(w1_t3.x), v0_0_t3, a4_0_0);
+        a5_0_0 = fma(vec4f(w1_t3.y), v0_0_t3, a5_0_0);
+        a4_0_0 = fma(vec4f(w1_t4.x), v0_0_t4, a4_0_0);
+        a5_0_0 = fma(vec4f(w1_t4.y), v0_0_t4, a5_0_0);
+        a4_0_0 = fma(vec4f(w1_t5.x), v0_0_t5, a4_0_0);
+        a5_0_0 = fma(vec4f(w1_t5.y), v0_0_t5, a5_0_0);
+        a4_0_0 = fma(vec4f(w1_t6.x), v0_0_t6, a4_0_0);
+        a5_0_0 = fma(vec4f(w1_t6.y), v0_0_t6, a5_0_0);
+        a4_0_0 = fma(vec4f(w1_t7.x), v0_0_t7, a4_0_0);
+        a5_0_0 = fma(vec4f(w1_t7.y), v0_0_t7, a5_0_0);
+        a4_0_0 = fma(vec4f(w1_t8.x), v0_0_t8, a4_0_0);
+        a5_0_0 = fma(vec4f(w1_t8.y), v0_0_t8, a5_0_0);
+        a6_0_0 = fma(vec4f(w1_t0.z), v0_0_t0, a6_0_0);
+        a7_0_0 = fma(vec4f(w1_t0.w), v0_0_t0, a7_0_0);
+        a6_0_0 = fma(vec4f(w1_t1.z), v0_0_t1, a6_0_0);
+        a7_0_0 = fma(vec4f(w1_t1.w), v0_0_t1, a7_0_0);
+        a6_0_0 = fma(vec4f(w1_t2.z), v0_0_t2, a6_0_0);
+        a7_0_0 = fma(vec4f(w1_t2.w), v0_0_t2, a7_0_0);
+        a6_0_0 = fma(vec4f(w1_t3.z), v0_0_t3, a6_0_0);
+        a7_0_0 = fma(vec4f(w1_t3.w), v0_0_t3, a7_0_0);
+        a6_0_0 = fma(vec4f(w1_t4.z), v0_0_t4, a6_0_0);
+        a7_0_0 = fma(vec4f(w1_t4.w), v0_0_t4, a7_0_0);
+        a6_0_0 = fma(vec4f(w1_t5.z), v0_0_t5, a6_0_0);
+        a7_0_0 = fma(vec4f(w1_t5.w), v0_0_t5, a7_0_0);
+        a6_0_0 = fma(vec4f(w1_t6.z), v0_0_t6, a6_0_0);
+        a7_0_0 = fma(vec4f(w1_t6.w), v0_0_t6, a7_0_0);
+        a6_0_0 = fma(vec4f(w1_t7.z), v0_0_t7, a6_0_0);
+        a7_0_0 = fma(vec4f(w1_t7.w), v0_0_t7, a7_0_0);
+        a6_0_0 = fma(vec4f(w1_t8.z), v0_0_t8, a6_0_0);
+        a7_0_0 = fma(vec4f(w1_t8.w), v0_0_t8, a7_0_0);
+        a8_0_0 = fma(vec4f(w2_t0.x), v0_0_t0, a8_0_0);
+        a9_0_0 = fma(vec4f(w2_t0.y), v0_0_t0, a9_0_0);
+        a8_0_0 = fma(vec4f(w2_t1.x), v0_0_t1, a8_0_0);
+        a9_0_0 = fma(vec4f(w2_t1.y), v0_0_t1, a9_0_0);
+        a8_0_0 = fma(vec4f(w2_t2.x), v0_0_t2, a8_0_0);
+        a9_0_0 = fma(vec4f(w2_t2.y), v0_0_t2, a9_0_0);
+        a8_0_0 = fma(vec4f(w2_t3.x), v0_0_t3, a8_0_0);
+        a9_0_0 = fma(vec4f(w2_t3.y), v0_0_t3, a9_0_0);
+        a8_0_0 = fma(vec4f(w2_t4.x), v0_0_t4, a8_0_0);
+        a9_0_0 = fma(vec4f(w2_t4.y), v0_0_t4, a9_0_0);
+        a8_0_0 = fma(vec4f(w2_t5.x), v0_0_t5, a8_0_0);
+        a9_0_0 = fma(vec4f(w2_t5.y), v0_0_t5, a9_0_0);
+        a8_0_0 = fma(vec4f(w2_t6.x), v0_0_t6, a8_0_0);
+        a9_0_0 = fma(vec4f(w2_t6.y), v0_0_t6, a9_0_0);
+        a8_0_0 = fma(vec4f(w2_t7.x), v0_0_t7, a8_0_0);
+        a9_0_0 = fma(vec4f(w2_t7.y), v0_0_t7, a9_0_0);
+        a8_0_0 = fma(vec4f(w2_t8.x), v0_0_t8, a8_0_0);
+        a9_0_0 = fma(vec4f(w2_t8.y), v0_0_t8, a9_0_0);
+        a10_0_0 = fma(vec4f(w2_t0.z), v0_0_t0, a10_0_0);
+        a11_0_0 = fma(vec4f(w2_t0.w), v0_0_t0, a11_0_0);
+        a10_0_0 = fma(vec4f(w2_t1.z), v0_0_t1, a10_0_0);
+        a11_0_0 = fma(vec4f(w2_t1.w), v0_0_t1, a11_0_0);
+        a10_0_0 = fma(vec4f(w2_t2.z), v0_0_t2, a10_0_0);
+        a11_0_0 = fma(vec4f(w2_t2.w), v0_0_t2, a11_0_0);
+        a10_0_0 = fma(vec4f(w2_t3.z), v0_0_t3, a10_0_0);
+        a11_0_0 = fma(vec4f(w2_t3.w), v0_0_t3, a11_0_0);
+        a10_0_0 = fma(vec4f(w2_t4.z), v0_0_t4, a10_0_0);
+        a11_0_0 = fma(vec4f(w2_t4.w), v0_0_t4, a11_0_0);
+        a10_0_0 = fma(vec4f(w2_t5.z), v0_0_t5, a10_0_0);
+        a11_0_0 = fma(vec4f(w2_t5.w), v0_0_t5, a11_0_0);
+        a10_0_0 = fma(vec4f(w2_t6.z), v0_0_t6, a10_0_0);
+        a11_0_0 = fma(vec4f(w2_t6.w), v0_0_t6, a11_0_0);
+        a10_0_0 = fma(vec4f(w2_t7.z), v0_0_t7, a10_0_0);
+        a11_0_0 = fma(vec4f(w2_t7.w), v0_0_t7, a11_0_0);
+        a10_0_0 = fma(vec4f(w2_t8.z), v0_0_t8, a10_0_0);
+        a11_0_0 = fma(vec4f(w2_t8.w), v0_0_t8, a11_0_0);
+        a12_0_0 = fma(vec4f(w3_t0.x), v0_0_t0, a12_0_0);
+        a13_0_0 = fma(vec4f(w3_t0.y), v0_0_t0, a13_0_0);
+        a12_0_0 = fma(vec4f(w3_t1.x), v0_0_t1, a12_0_0);
+        a13_0_0 = fma(vec4f(w3_t1.y), v0_0_t1, a13_0_0);
+        a12_0_0 = fma(vec4f(w3_t2.x), v0_0_t2, a12_0_0);
+        a13_0_0 = fma(vec4f(w3_t2.y), v0_0_t2, a13_0_0);
+        a12_0_0 = fma(vec4f(w3_t3.x), v0_0_t3, a12_0_0);
+        a13_0_0 = fma(vec4f(w3_t3.y), v0_0_t3, a13_0_0);
+        a12_0_0 = fma(vec4f(w3_t4.x), v0_0_t4, a12_0_0);
+        a13_0_0 = fma(vec4f(w3_t4.y), v0_0_t4, a13_0_0);
+        a12_0_0 = fma(vec4f(w3_t5.x), v0_0_t5, a12_0_0);
+        a13_0_0 = fma(vec4f(w3_t5.y), v0_0_t5, a13_0_0);
+        a12_0_0 = fma(vec4f(w3_t6.x), v0_0_t6, a12_0_0);
+        a13_0_0 = fma(vec4f(w3_t6.y), v0_0_t6, a13_0_0);
+        a12_0_0 = fma(vec4f(w3_t7.x), v0_0_t7, a12_0_0);
+        a13_0_0 = fma(vec4f(w3_t7.y), v0_0_t7, a13_0_0);
+        a12_0_0 = fma(vec4f(w3_t8.x), v0_0_t8, a12_0_0);
+        a13_0_0 = fma(vec4f(w3_t8.y), v0_0_t8, a13_0_0);
+        a14_0_0 = fma(vec4f(w3_t0.z), v0_0_t0, a14_0_0);
+        a15_0_0 = fma(vec4f(w3_t0.w), v0_0_t0, a15_0_0);
+        a14_0_0 = fma(vec4f(w3_t1.z), v0_0_t1, a14_0_0);
+        a15_0_0 = fma(vec4f(w3_t1.w), v0_0_t1, a15_0_0);
+        a14_0_0 = fma(vec4f(w3_t2.z), v0_0_t2, a14_0_0);
+        a15_0_0 = fma(vec4f(w3_t2.w), v0_0_t2, a15_0_0);
+        a14_0_0 = fma(vec4f(w3_t3.z), v0_0_t3, a14_0_0);
+        a15_0_0 = fma(vec4f(w3_t3.w), v0_0_t3, a15_0_0);
+        a14_0_0 = fma(vec4f(w3_t4.z), v0_0_t4, a14_0_0);
+        a15_0_0 = fma(vec4f(w3_t4.w), v0_0_t4, a15_0_0);
+        a14_0_0 = fma(vec4f(w3_t5.z), v0_0_t5, a14_0_0);
+        a15_0_0 = fma(vec4f(w3_t5.w), v0_0_t5, a15_0_0);
+        a14_0_0 = fma(vec4f(w3_t6.z), v0_0_t6, a14_0_0);
+        a15_0_0 = fma(vec4f(w3_t6.w), v0_0_t6, a15_0_0);
+        a14_0_0 = fma(vec4f(w3_t7.z), v0_0_t7, a14_0_0);
+        a15_0_0 = fma(vec4f(w3_t7.w), v0_0_t7, a15_0_0);
+        a14_0_0 = fma(vec4f(w3_t8.z), v0_0_t8, a14_0_0);
+        a15_0_0 = fma(vec4f(w3_t8.w), v0_0_t8, a15_0_0);
+        a0_0_1 = fma(vec4f(w0_t0.x), v0_1_t0, a0_0_1);
+        a1_0_1 = fma(vec4f(w0_t0.y), v0_1_t0, a1_0_1);
+        a0_0_1 = fma(vec4f(w0_t1.x), v0_1_t1, a0_0_1);
+        a1_0_1 = fma(vec4f(w0_t1.y), v0_1_t1, a1_0_1);
+        a0_0_1 = fma(vec4f(w0_t2.x), v0_1_t2, a0_0_1);
+        a1_0_1 = fma(vec4f(w0_t2.y), v0_1_t2, a1_0_1);
+        a0_0_1 = fma(vec4f(w0_t3.x), v0_1_t3, a0_0_1);
+        a1_0_1 = fma(vec4f(w0_t3.y), v0_1_t3, a1_0_1);
+        a0_0_1 = fma(vec4f(w0_t4.x), v0_1_t4, a0_0_1);
+        a1_0_1 = fma(vec4f(w0_t4.y), v0_1_t4, a1_0_1);
+        a0_0_1 = fma(vec4f(w0_t5.x), v0_1_t5, a0_0_1);
+        a1_0_1 = fma(vec4f(w0_t5.y), v0_1_t5, a1_0_1);
+        a0_0_1 = fma(vec4f(w0_t6.x), v0_1_t6, a0_0_1);
+        a1_0_1 = fma(vec4f(w0_t6.y), v0_1_t6, a1_0_1);
+        a0_0_1 = fma(vec4f(w0_t7.x), v0_1_t7, a0_0_1);
+        a1_0_1 = fma(vec4f(w0_t7.y), v0_1_t7, a1_0_1);
+        a0_0_1 = fma(vec4f(w0_t8.x), v0_1_t8, a0_0_1);
+        a1_0_1 = fma(vec4f(w0_t8.y), v0_1_t8, a1_0_1);
+        a2_0_1 = fma(vec4f(w0_t0.z), v0_1_t0, a2_0_1);
+        a3_0_1 = fma(vec4f(w0_t0.w), v0_1_t0, a3_0_1);
+        a2_0_1 = fma(vec4f(w0_t1.z), v0_1_t1, a2_0_1);
+        a3_0_1 = fma(vec4f(w0_t1.w), v0_1_t1, a3_0_1);
+        a2_0_1 = fma(vec4f(w0_t2.z), v0_1_t2, a2_0_1);
+        a3_0_1 = fma(vec4f(w0_t2.w), v0_1_t2, a3_0_1);
+        a2_0_1 = fma(vec4f(w0_t3.z), v0_1_t3, a2_0_1);
+        a3_0_1 = fma(vec4f(w0_t3.w), v0_1_t3, a3_0_1);
+        a2_0_1 = fma(vec4f(w0_t4.z), v0_1_t4, a2_0_1);
+        a3_0_1 = fma(vec4f(w0_t4.w), v0_1_t4, a3_0_1);
+        a2_0_1 = fma(vec4f(w0_t5.z), v0_1_t5, a2_0_1);
+        a3_0_1 = fma(vec4f(w0_t5.w), v0_1_t5, a3_0_1);
+        a2_0_1 = fma(vec4f(w0_t6.z), v0_1_t6, a2_0_1);
+        a3_0_1 = fma(vec4f(w0_t6.w), v0_1_t6, a3_0_1);
+        a2_0_1 = fma(vec4f(w0_t7.z), v0_1_t7, a2_0_1);
+        a3_0_1 = fma(vec4f(w0_t7.w), v0_1_t7, a3_0_1);
+        a2_0_1 = fma(vec4f(w0_t8.z), v0_1_t8, a2_0_1);
+        a3_0_1 = fma(vec4f(w0_t8.w), v0_1_t8, a3_0_1);
+        a4_0_1 = fma(vec4f(w1_t0.x), v0_1_t0, a4_0_1);
+        a5_0_1 = fma(vec4f(w1_t0.y), v0_1_t0, a5_0_1);
+        a4_0_1 = fma(vec4f(w1_t1.x), v0_1_t1, a4_0_1);
+        a5_0_1 = fma(vec4f(w1_t1.y), v0_1_t1, a5_0_1);
+        a4_0_1 = fma(vec4f(w1_t2.x), v0_1_t2, a4_0_1);
+        a5_0_1 = fma(vec4f(w1_t2.y), v0_1_t2, a5_0_1);
+        a4_0_1 = fma(vec4f(w1_t3.x), v0_1_t3, a4_0_1);
+        a5_0_1 = fma(vec4f(w1_t3.y), v0_1_t3, a5_0_1);
+        a4_0_1 = fma(vec4f(w1_t4.x), v0_1_t4, a4_0_1);
+        a5_0_1 = fma(vec4f(w1_t4.y), v0_1_t4, a5_0_1);
+        a4_0_1 = fma(vec4f(w1_t5.x), v0_1_t5, a4_0_1);
+        a5_0_1 = fma(vec4f(w1_t5.y), v0_1_t5, a5_0_1);
+        a4_0_1 = fma(vec4f(w1_t6.x), v0_1_t6, a4_0_1);
+        a5_0_1 = fma(vec4f(w1_t6.y), v0_1_t6, a5_0_1);
+        a4_0_1 = fma(vec4f(w1_t7.x), v0_1_t7, a4_0_1);
+        a5_0_1 = fma(vec4f(w1_t7.y), v0_1_t7, a5_0_1);
+        a4_0_1 = fma(vec4f(w1_t8.x), v0_1_t8, a4_0_1);
+        a5_0_1 = fma(vec4f(w1_t8.y), v0_1_t8, a5_0_1);
+        a6_0_1 = fma(vec4f(w1_t0.z), v0_1_t0, a6_0_1);
+        a7_0_1 = fma(vec4f(w1_t0.w), v0_1_t0, a7_0_1);
+        a6_0_1 = fma(vec4f(w1_t1.z), v0_1_t1, a6_0_1);
+        a7_0_1 = fma(vec4f(w1_t1.w), v0_1_t1, a7_0_1);
+        a6_0_1 = fma(vec4f(w1_t2.z), v0_1_t2, a6_0_1);
+        a7_0_1 = fma(vec4f(w1_t2.w), v0_1_t2, a7_0_1);
+        a6_0_1 = fma(vec4f(w1_t3.z), v0_1_t3, a6_0_1);
+        a7_0_1 = fma(vec4f(w1_t3.w), v0_1_t3, a7_0_1);
+        a6_0_1 = fma(vec4f(w1_t4.z), v0_1_t4, a6_0_1);
+        a7_0_1 = fma(vec4f(w1_t4.w), v0_1_t4, a7_0_1);
+        a6_0_1 = fma(vec4f(w1_t5.z), v0_1_t5, a6_0_1);
+        a7_0_1 = fma(vec4f(w1_t5.w), v0_1_t5, a7_0_1);
+        a6_0_1 = fma(vec4f(w1_t6.z), v0_1_t6, a6_0_1);
+        a7_0_1 = fma(vec4f(w1_t6.w), v0_1_t6, a7_0_1);
+        a6_0_1 = fma(vec4f(w1_t7.z), v0_1_t7, a6_0_1);
+        a7_0_1 = fma(vec4f(w1_t7.w), v0_1_t7, a7_0_1);
+        a6_0_1 = fma(vec4f(w1_t8.z), v0_1_t8, a6_0_1);
+        a7_0_1 = fma(vec4f(w1_t8.w), v0_1_t8, a7_0_1);
+        a8_0_1 = fma(vec4f(w2_t0.x), v0_1_t0, a8_0_1);
+        a9_0_1 = fma(vec4f(w2_t0.y), v0_1_t0, a9_0_1);
+        a8_0_1 = fma(vec4f(w2_t1.x), v0_1_t1, a8_0_1);
+        a9_0_1 = fma(vec4f(w2_t1.y), v0_1_t1, a9_0_1);
+        a8_0_1 = fma(vec4f(w2_t2.x), v0_1_t2, a8_0_1);
+        a9_0_1 = fma(vec4f(w2_t2.y), v0_1_t2, a9_0_1);
+        a8_0_1 = fma(vec4f(w2_t3.x), v0_1_t3, a8_0_1);
+        a9_0_1 = fma(vec4f(w2_t3.y), v0_1_t3, a9_0_1);
+        a8_0_1 = fma(vec4f(w2_t4.x), v0_1_t4, a8_0_1);
+        a9_0_1 = fma(vec4f(w2_t4.y), v0_1_t4, a9_0_1);
+        a8_0_1 = fma(vec4f(w2_t5.x), v0_1_t5, a8_0_1);
+        a9_0_1 = fma(vec4f(w2_t5.y), v0_1_t5, a9_0_1);
+        a8_0_1 = fma(vec4f(w2_t6.x), v0_1_t6, a8_0_1);
+        a9_0_1 = fma(vec4f(w2_t6.y), v0_1_t6, a9_0_1);
+        a8_0_1 = fma(vec4f(w2_t7.x), v0_1_t7, a8_0_1);
+        a9_0_1 = fma(vec4f(w2_t7.y), v0_1_t7, a9_0_1);
+        a8_0_1 = fma(vec4f(w2_t8.x), v0_1_t8, a8_0_1);
+        a9_0_1 = fma(vec4f(w2_t8.y), v0_1_t8, a9_0_1);
+        a10_0_1 = fma(vec4f(w2_t0.z), v0_1_t0, a10_0_1);
+        a11_0_1 = fma(vec4f(w2_t0.w), v0_1_t0, a11_0_1);
+        a10_0_1 = fma(vec4f(w2_t1.z), v0_1_t1, a10_0_1);
+        a11_0_1 = fma(vec4f(w2_t1.w), v0_1_t1, a11_0_1);
+        a10_0_1 = fma(vec4f(w2_t2.z), v0_1_t2, a10_0_1);
+        a11_0_1 = fma(vec4f(w2_t2.w), v0_1_t2, a11_0_1);
+        a10_0_1 = fma(vec4f(w2_t3.z), v0_1_t3, a10_0_1);
+        a11_0_1 = fma(vec4f(w2_t3.w), v0_1_t3, a11_0_1);
+        a10_0_1 = fma(vec4f(w2_t4.z), v0_1_t4, a10_0_1);
+        a11_0_1 = fma(vec4f(w2_t4.w), v0_1_t4, a11_0_1);
+        a10_0_1 = fma(vec4f(w2_t5.z), v0_1_t5, a10_0_1);
+        a11_0_1 = fma(vec4f(w2_t5.w), v0_1_t5, a11_0_1);
+        a10_0_1 = fma(vec4f(w2_t6.z), v0_1_t6, a10_0_1);
+        a11_0_1 = fma(vec4f(w2_t6.w), v0_1_t6, a11_0_1);
+        a10_0_1 = fma(vec4f(w2_t7.z), v0_1_t7, a10_0_1);
+        a11_0_1 = fma(vec4f(w2_t7.w), v0_1_t7, a11_0_1);
+        a10_0_1 = fma(vec4f(w2_t8.z), v0_1_t8, a10_0_1);
+        a11_0_1 = fma(vec4f(w2_t8.w), v0_1_t8, a11_0_1);
+        a12_0_1 = fma(vec4f(w3_t0.x), v0_1_t0, a12_0_1);
+        a13_0_1 = fma(vec4f(w3_t0.y), v0_1_t0, a13_0_1);
+        a12_0_1 = fma(vec4f(w3_t1.x), v0_1_t1, a12_0_1);
+        a13_0_1 = fma(vec4f(w3_t1.y), v0_1_t1, a13_0_1);
+        a12_0_1 = fma(vec4f(w3_t2.x), v0_1_t2, a12_0_1);
+        a13_0_1 = fma(vec4f(w3_t2.y), v0_1_t2, a13_0_1);
+        a12_0_1 = fma(vec4f(w3_t3.x), v0_1_t3, a12_0_1);
+        a13_0_1 = fma(vec4f(w3_t3.y), v0_1_t3, a13_0_1);
+        a12_0_1 = fma(vec4f(w3_t4.x), v0_1_t4, a12_0_1);
+        a13_0_1 = fma(vec4f(w3_t4.y), v0_1_t4, a13_0_1);
+        a12_0_1 = fma(vec4f(w3_t5.x), v0_1_t5, a12_0_1);
+        a13_0_1 = fma(vec4f(w3_t5.y), v0_1_t5, a13_0_1);
+        a12_0_1 = fma(vec4f(w3_t6.x), v0_1_t6, a12_0_1);
+        a13_0_1 = fma(vec4f(w3_t6.y), v0_1_t6, a13_0_1);
+        a12_0_1 = fma(vec4f(w3_t7.x), v0_1_t7, a12_0_1);
+        a13_0_1 = fma(vec4f(w3_t7.y), v0_1_t7, a13_0_1);
+        a12_0_1 = fma(vec4f(w3_t8.x), v0_1_t8, a12_0_1);
+        a13_0_1 = fma(vec4f(w3_t8.y), v0_1_t8, a13_0_1);
+        a14_0_1 = fma(vec4f(w3_t0.z), v0_1_t0, a14_0_1);
+        a15_0_1 = fma(vec4f(w3_t0.w), v0_1_t0, a15_0_1);
+        a14_0_1 = fma(vec4f(w3_t1.z), v0_1_t1, a14_0_1);
+        a15_0_1 = fma(vec4f(w3_t1.w), v0_1_t1, a15_0_1);
+        a14_0_1 = fma(vec4f(w3_t2.z), v0_1_t2, a14_0_1);
+        a15_0_1 = fma(vec4f(w3_t2.w), v0_1_t2, a15_0_1);
+        a14_0_1 = fma(vec4f(w3_t3.z), v0_1_t3, a14_0_1);
+        a15_0_1 = fma(vec4f(w3_t3.w), v0_1_t3, a15_0_1);
+        a14_0_1 = fma(vec4f(w3_t4.z), v0_1_t4, a14_0_1);
+        a15_0_1 = fma(vec4f(w3_t4.w), v0_1_t4, a15_0_1);
+        a14_0_1 = fma(vec4f(w3_t5.z), v0_1_t5, a14_0_1);
+        a15_0_1 = fma(vec4f(w3_t5.w), v0_1_t5, a15_0_1);
+        a14_0_1 = fma(vec4f(w3_t6.z), v0_1_t6, a14_0_1);
+        a15_0_1 = fma(vec4f(w3_t6.w), v0_1_t6, a15_0_1);
+        a14_0_1 = fma(vec4f(w3_t7.z), v0_1_t7, a14_0_1);
+        a15_0_1 = fma(vec4f(w3_t7.w), v0_1_t7, a15_0_1);
+        a14_0_1 = fma(vec4f(w3_t8.z), v0_1_t8, a14_0_1);
+        a15_0_1 = fma(vec4f(w3_t8.w), v0_1_t8, a15_0_1);
+        a0_1_0 = fma(vec4f(w0_t0.x), v1_0_t0, a0_1_0);
+        a1_1_0 = fma(vec4f(w0_t0.y), v1_0_t0, a1_1_0);
+        a0_1_0 = fma(vec4f(w0_t1.x), v1_0_t1, a0_1_0);
+        a1_1_0 = fma(vec4f(w0_t1.y), v1_0_t1, a1_1_0);
+        a0_1_0 = fma(vec4f(w0_t2.x), v1_0_t2, a0_1_0);
+        a1_1_0 = fma(vec4f(w0_t2.y), v1_0_t2, a1_1_0);
+        a0_1_0 = fma(vec4f(w0_t3.x), v1_0_t3, a0_1_0);
+        a1_1_0 = fma(vec4f(w0_t3.y), v1_0_t3, a1_1_0);
+        a0_1_0 = fma(vec4f(w0_t4.x), v1_0_t4, a0_1_0);
+        a1_1_0 = fma(vec4f(w0_t4.y), v1_0_t4, a1_1_0);
+        a0_1_0 = fma(vec4f(w0_t5.x), v1_0_t5, a0_1_0);
+        a1_1_0 = fma(vec4f(w0_t5.y), v1_0_t5, a1_1_0);
+        a0_1_0 = fma(vec4f(w0_t6.x), v1_0_t6, a0_1_0);
+        a1_1_0 = fma(vec4f(w0_t6.y), v1_0_t6, a1_1_0);
+        a0_1_0 = fma(vec4f(w0_t7.x), v1_0_t7, a0_1_0);
+        a1_1_0 = fma(vec4f(w0_t7.y), v1_0_t7, a1_1_0);
+        a0_1_0 = fma(vec4f(w0_t8.x), v1_0_t8, a0_1_0);
+        a1_1_0 = fma(vec4f(w0_t8.y), v1_0_t8, a1_1_0);
+        a2_1_0 = fma(vec4f(w0_t0.z), v1_0_t0, a2_1_0);
+        a3_1_0 = fma(vec4f(w0_t0.w), v1_0_t0, a3_1_0);
+        a2_1_0 = fma(vec4f(w0_t1.z), v1_0_t1, a2_1_0);
+        a3_1_0 = fma(vec4f(w0_t1.w), v1_0_t1, a3_1_0);
+        a2_1_0 = fma(vec4f(w0_t2.z), v1_0_t2, a2_1_0);
+        a3_1_0 = fma(vec4f(w0_t2.w), v1_0_t2, a3_1_0);
+        a2_1_0 = fma(vec4f(w0_t3.z), v1_0_t3, a2_1_0);
+        a3_1_0 = fma(vec4f(w0_t3.w), v1_0_t3, a3_1_0);
+        a2_1_0 = fma(vec4f(w0_t4.z), v1_0_t4, a2_1_0);
+        a3_1_0 = fma(vec4f(w0_t4.w), v1_0_t4, a3_1_0);
+        a2_1_0 = fma(vec4f(w0_t5.z), v1_0_t5, a2_1_0);
+        a3_1_0 = fma(vec4f(w0_t5.w), v1_0_t5, a3_1_0);
+        a2_1_0 = fma(vec4f(w0_t6.z), v1_0_t6, a2_1_0);
+        a3_1_0 = fma(vec4f(w0_t6.w), v1_0_t6, a3_1_0);
+        a2_1_0 = fma(vec4f(w0_t7.z), v1_0_t7, a2_1_0);
+        a3_1_0 = fma(vec4f(w0_t7.w), v1_0_t7, a3_1_0);
+        a2_1_0 = fma(vec4f(w0_t8.z), v1_0_t8, a2_1_0);
+        a3_1_0 = fma(vec4f(w0_t8.w), v1_0_t8, a3_1_0);
+        a4_1_0 = fma(vec4f(w1_t0.x), v1_0_t0, a4_1_0);
+        a5_1_0 = fma(vec4f(w1_t0.y), v1_0_t0, a5_1_0);
+        a4_1_0 = fma(vec4f(w1_t1.x), v1_0_t1, a4_1_0);
+        a5_1_0 = fma(vec4f(w1_t1.y), v1_0_t1, a5_1_0);
+        a4_1_0 = fma(vec4f(w1_t2.x), v1_0_t2, a4_1_0);
+        a5_1_0 = fma(vec4f(w1_t2.y), v1_0_t2, a5_1_0);
+        a4_1_0 = fma(vec4f(w1_t3.x), v1_0_t3, a4_1_0);
+        a5_1_0 = fma(vec4f(w1_t3.y), v1_0_t3, a5_1_0);
+        a4_1_0 = fma(vec4f(w1_t4.x), v1_0_t4, a4_1_0);
+        a5_1_0 = fma(vec4f(w1_t4.y), v1_0_t4, a5_1_0);
+        a4_1_0 = fma(vec4f(w1_t5.x), v1_0_t5, a4_1_0);
+        a5_1_0 = fma(vec4f(w1_t5.y), v1_0_t5, a5_1_0);
+        a4_1_0 = fma(vec4f(w1_t6.x), v1_0_t6, a4_1_0);
+        a5_1_0 = fma(vec4f(w1_t6.y), v1_0_t6, a5_1_0);
+        a4_1_0 = fma(vec4f(w1_t7.x), v1_0_t7, a4_1_0);
+        a5_1_0 = fma(vec4f(w1_t7.y), v1_0_t7, a5_1_0);
+        a4_1_0 = fma(vec4f(w1_t8.x), v1_0_t8, a4_1_0);
+        a5_1_0 = fma(vec4f(w1_t8.y), v1_0_t8, a5_1_0);
+        a6_1_0 = fma(vec4f(w1_t0.z), v1_0_t0, a6_1_0);
+        a7_1_0 = fma(vec4f(w1_t0.w), v1_0_t0, a7_1_0);
+        a6_1_0 = fma(vec4f(w1_t1.z), v1_0_t1, a6_1_0);
+        a7_1_0 = fma(vec4f(w1_t1.w), v1_0_t1, a7_1_0);
+        a6_1_0 = fma(vec4f(w1_t2.z), v1_0_t2, a6_1_0);
+        a7_1_0 = fma(vec4f(w1_t2.w), v1_0_t2, a7_1_0);
+        a6_1_0 = fma(vec4f(w1_t3.z), v1_0_t3, a6_1_0);
+        a7_1_0 = fma(vec4f(w1_t3.w), v1_0_t3, a7_1_0);
+        a6_1_0 = fma(vec4f(w1_t4.z), v1_0_t4, a6_1_0);
+        a7_1_0 = fma(vec4f(w1_t4.w), v1_0_t4, a7_1_0);
+        a6_1_0 = fma(vec4f(w1_t5.z), v1_0_t5, a6_1_0);
+        a7_1_0 = fma(vec4f(w1_t5.w), v1_0_t5, a7_1_0);
+        a6_1_0 = fma(vec4f(w1_t6.z), v1_0_t6, a6_1_0);
+        a7_1_0 = fma(vec4f(w1_t6.w), v1_0_t6, a7_1_0);
+        a6_1_0 = fma(vec4f(w1_t7.z), v1_0_t7, a6_1_0);
+        a7_1_0 = fma(vec4f(w1_t7.w), v1_0_t7, a7_1_0);
+        a6_1_0 = fma(vec4f(w1_t8.z), v1_0_t8, a6_1_0);
+        a7_1_0 = fma(vec4f(w1_t8.w), v1_0_t8, a7_1_0);
+        a8_1_0 = fma(vec4f(w2_t0.x), v1_0_t0, a8_1_0);
+        a9_1_0 = fma(vec4f(w2_t0.y), v1_0_t0, a9_1_0);
+        a8_1_0 = fma(vec4f(w2_t1.x), v1_0_t1, a8_1_0);
+        a9_1_0 = fma(vec4f(w2_t1.y), v1_0_t1, a9_1_0);
+        a8_1_0 = fma(vec4f(w2_t2.x), v1_0_t2, a8_1_0);
+        a9_1_0 = fma(vec4f(w2_t2.y), v1_0_t2, a9_1_0);
+        a8_1_0 = fma(vec4f(w2_t3.x), v1_0_t3, a8_1_0);
+        a9_1_0 = fma(vec4f(w2_t3.y), v1_0_t3, a9_1_0);
+        a8_1_0 = fma(vec4f(w2_t4.x), v1_0_t4, a8_1_0);
+        a9_1_0 = fma(vec4f(w2_t4.y), v1_0_t4, a9_1_0);
+        a8_1_0 = fma(vec4f(w2_t5.x), v1_0_t5, a8_1_0);
+        a9_1_0 = fma(vec4f(w2_t5.y), v1_0_t5, a9_1_0);
+        a8_1_0 = fma(vec4f(w2_t6.x), v1_0_t6, a8_1_0);
+        a9_1_0 = fma(vec4f(w2_t6.y), v1_0_t6, a9_1_0);
+        a8_1_0 = fma(vec4f(w2_t7.x), v1_0_t7, a8_1_0);
+        a9_1_0 = fma(vec4f(w2_t7.y), v1_0_t7, a9_1_0);
+        a8_1_0 = fma(vec4f(w2_t8.x), v1_0_t8, a8_1_0);
+        a9_1_0 = fma(vec4f(w2_t8.y), v1_0_t8, a9_1_0);
+        a10_1_0 = fma(vec4f(w2_t0.z), v1_0_t0, a10_1_0);
+        a11_1_0 = fma(vec4f(w2_t0.w), v1_0_t0, a11_1_0);
+        a10_1_0 = fma(vec4f(w2_t1.z), v1_0_t1, a10_1_0);
+        a11_1_0 = fma(vec4f(w2_t1.w), v1_0_t1, a11_1_0);
+        a10_1_0 = fma(vec4f(w2_t2.z), v1_0_t2, a10_1_0);
+        a11_1_0 = fma(vec4f(w2_t2.w), v1_0_t2, a11_1_0);
+        a10_1_0 = fma(vec4f(w2_t3.z), v1_0_t3, a10_1_0);
+        a11_1_0 = fma(vec4f(w2_t3.w), v1_0_t3, a11_1_0);
+        a10_1_0 = fma(vec4f(w2_t4.z), v1_0_t4, a10_1_0);
+        a11_1_0 = fma(vec4f(w2_t4.w), v1_0_t4, a11_1_0);
+        a10_1_0 = fma(vec4f(w2_t5.z), v1_0_t5, a10_1_0);
+        a11_1_0 = fma(vec4f(w2_t5.w), v1_0_t5, a11_1_0);
+        a10_1_0 = fma(vec4f(w2_t6.z), v1_0_t6, a10_1_0);
+        a11_1_0 = fma(vec4f(w2_t6.w), v1_0_t6, a11_1_0);
+        a10_1_0 = fma(vec4f(w2_t7.z), v1_0_t7, a10_1_0);
+        a11_1_0 = fma(vec4f(w2_t7.w), v1_0_t7, a11_1_0);
+        a10_1_0 = fma(vec4f(w2_t8.z), v1_0_t8, a10_1_0);
+        a11_1_0 = fma(vec4f(w2_t8.w), v1_0_t8, a11_1_0);
+        a12_1_0 = fma(vec4f(w3_t0.x), v1_0_t0, a12_1_0);
+        a13_1_0 = fma(vec4f(w3_t0.y), v1_0_t0, a13_1_0);
+        a12_1_0 = fma(vec4f(w3_t1.x), v1_0_t1, a12_1_0);
+        a13_1_0 = fma(vec4f(w3_t1.y), v1_0_t1, a13_1_0);
+        a12_1_0 = fma(vec4f(w3_t2.x), v1_0_t2, a12_1_0);
+        a13_1_0 = fma(vec4f(w3_t2.y), v1_0_t2, a13_1_0);
+        a12_1_0 = fma(vec4f(w3_t3.x), v1_0_t3, a12_1_0);
+        a13_1_0 = fma(vec4f(w3_t3.y), v1_0_t3, a13_1_0);
+        a12_1_0 = fma(vec4f(w3_t4.x), v1_0_t4, a12_1_0);
+        a13_1_0 = fma(vec4f(w3_t4.y), v1_0_t4, a13_1_0);
+        a12_1_0 = fma(vec4f(w3_t5.x), v1_0_t5, a12_1_0);
+        a13_1_0 = fma(vec4f(w3_t5.y), v1_0_t5, a13_1_0);
+        a12_1_0 = fma(vec4f(w3_t6.x), v1_0_t6, a12_1_0);
+        a13_1_0 = fma(vec4f(w3_t6.y), v1_0_t6, a13_1_0);
+        a12_1_0 = fma(vec4f(w3_t7.x), v1_0_t7, a12_1_0);
+        a13_1_0 = fma(vec4f(w3_t7.y), v1_0_t7, a13_1_0);
+        a12_1_0 = fma(vec4f(w3_t8.x), v1_0_t8, a12_1_0);
+        a13_1_0 = fma(vec4f(w3_t8.y), v1_0_t8, a13_1_0);
+        a14_1_0 = fma(vec4f(w3_t0.z), v1_0_t0, a14_1_0);
+        a15_1_0 = fma(vec4f(w3_t0.w), v1_0_t0, a15_1_0);
+        a14_1_0 = fma(vec4f(w3_t1.z), v1_0_t1, a14_1_0);
+        a15_1_0 = fma(vec4f(w3_t1.w), v1_0_t1, a15_1_0);
+        a14_1_0 = fma(vec4f(w3_t2.z), v1_0_t2, a14_1_0);
+        a15_1_0 = fma(vec4f(w3_t2.w), v1_0_t2, a15_1_0);
+        a14_1_0 = fma(vec4f(w3_t3.z), v1_0_t3, a14_1_0);
+        a15_1_0 = fma(vec4f(w3_t3.w), v1_0_t3, a15_1_0);
+        a14_1_0 = fma(vec4f(w3_t4.z), v1_0_t4, a14_1_0);
+        a15_1_0 = fma(vec4f(w3_t4.w), v1_0_t4, a15_1_0);
+        a14_1_0 = fma(vec4f(w3_t5.z), v1_0_t5, a14_1_0);
+        a15_1_0 = fma(vec4f(w3_t5.w), v1_0_t5, a15_1_0);
+        a14_1_0 = fma(vec4f(w3_t6.z), v1_0_t6, a14_1_0);
+        a15_1_0 = fma(vec4f(w3_t6.w), v1_0_t6, a15_1_0);
+        a14_1_0 = fma(vec4f(w3_t7.z), v1_0_t7, a14_1_0);
+        a15_1_0 = fma(vec4f(w3_t7.w), v1_0_t7, a15_1_0);
+        a14_1_0 = fma(vec4f(w3_t8.z), v1_0_t8, a14_1_0);
+        a15_1_0 = fma(vec4f(w3_t8.w), v1_0_t8, a15_1_0);
+        a0_1_1 = fma(vec4f(w0_t0.x), v1_1_t0, a0_1_1);
+        a1_1_1 = fma(vec4f(w0_t0.y), v1_1_t0, a1_1_1);
+        a0_1_1 = fma(vec4f(w0_t1.x), v1_1_t1, a0_1_1);
+        a1_1_1 = fma(vec4f(w0_t1.y), v1_1_t1, a1_1_1);
+        a0_1_1 = fma(vec4f(w0_t2.x), v1_1_t2, a0_1_1);
+        a1_1_1 = fma(vec4f(w0_t2.y), v1_1_t2, a1_1_1);
+        a0_1_1 = fma(vec4f(w0_t3.x), v1_1_t3, a0_1_1);
+        a1_1_1 = fma(vec4f(w0_t3.y), v1_1_t3, a1_1_1);
+        a0_1_1 = fma(vec4f(w0_t4.x), v1_1_t4, a0_1_1);
+        a1_1_1 = fma(vec4f(w0_t4.y), v1_1_t4, a1_1_1);
+        a0_1_1 = fma(vec4f(w0_t5.x), v1_1_t5, a0_1_1);
+        a1_1_1 = fma(vec4f(w0_t5.y), v1_1_t5, a1_1_1);
+        a0_1_1 = fma(vec4f(w0_t6.x), v1_1_t6, a0_1_1);
+        a1_1_1 = fma(vec4f(w0_t6.y), v1_1_t6, a1_1_1);
+        a0_1_1 = fma(vec4f(w0_t7.x), v1_1_t7, a0_1_1);
+        a1_1_1 = fma(vec4f(w0_t7.y), v1_1_t7, a1_1_1);
+        a0_1_1 = fma(vec4f(w0_t8.x), v1_1_t8, a0_1_1);
+        a1_1_1 = fma(vec4f(w0_t8.y), v1_1_t8, a1_1_1);
+        a2_1_1 = fma(vec4f(w0_t0.z), v1_1_t0, a2_1_1);
+        a3_1_1 = fma(vec4f(w0_t0.w), v1_1_t0, a3_1_1);
+        a2_1_1 = fma(vec4f(w0_t1.z), v1_1_t1, a2_1_1);
+        a3_1_1 = fma(vec4f(w0_t1.w), v1_1_t1, a3_1_1);
+        a2_1_1 = fma(vec4f(w0_t2.z), v1_1_t2, a2_1_1);
+        a3_1_1 = fma(vec4f(w0_t2.w), v1_1_t2, a3_1_1);
+        a2_1_1 = fma(vec4f(w0_t3.z), v1_1_t3, a2_1_1);
+        a3_1_1 = fma(vec4f(w0_t3.w), v1_1_t3, a3_1_1);
+        a2_1_1 = fma(vec4f(w0_t4.z), v1_1_t4, a2_1_1);
+        a3_1_1 = fma(vec4f(w0_t4.w), v1_1_t4, a3_1_1);
+        a2_1_1 = fma(vec4f(w0_t5.z), v1_1_t5, a2_1_1);
+        a3_1_1 = fma(vec4f(w0_t5.w), v1_1_t5, a3_1_1);
+        a2_1_1 = fma(vec4f(w0_t6.z), v1_1_t6, a2_1_1);
+        a3_1_1 = fma(vec4f(w0_t6.w), v1_1_t6, a3_1_1);
+        a2_1_1 = fma(vec4f(w0_t7.z), v1_1_t7, a2_1_1);
+        a3_1_1 = fma(vec4f(w0_t7.w), v1_1_t7, a3_1_1);
+        a2_1_1 = fma(vec4f(w0_t8.z), v1_1_t8, a2_1_1);
+        a3_1_1 = fma(vec4f(w0_t8.w), v1_1_t8, a3_1_1);
+        a4_1_1 = fma(vec4f(w1_t0.x), v1_1_t0, a4_1_1);
+        a5_1_1 = fma(vec4f(w1_t0.y), v1_1_t0, a5_1_1);
+        a4_1_1 = fma(vec4f(w1_t1.x), v1_1_t1, a4_1_1);
+        a5_1_1 = fma(vec4f(w1_t1.y), v1_1_t1, a5_1_1);
+        a4_1_1 = fma(vec4f(w1_t2.x), v1_1_t2, a4_1_1);
+        a5_1_1 = fma(vec4f(w1_t2.y), v1_1_t2, a5_1_1);
+        a4_1_1 = fma(vec4f(w1_t3.x), v1_1_t3, a4_1_1);
+        a5_1_1 = fma(vec4f(w1_t3.y), v1_1_t3, a5_1_1);
+        a4_1_1 = fma(vec4f(w1_t4.x), v1_1_t4, a4_1_1);
+        a5_1_1 = fma(vec4f(w1_t4.y), v1_1_t4, a5_1_1);
+        a4_1_1 = fma(vec4f(w1_t5.x), v1_1_t5, a4_1_1);
+        a5_1_1 = fma(vec4f(w1_t5.y), v1_1_t5, a5_1_1);
+        a4_1_1 = fma(vec4f(w1_t6.x), v1_1_t6, a4_1_1);
+        a5_1_1 = fma(vec4f(w1_t6.y), v1_1_t6, a5_1_1);
+        a4_1_1 = fma(vec4f(w1_t7.x), v1_1_t7, a4_1_1);
+        a5_1_1 = fma(vec4f(w1_t7.y), v1_1_t7, a5_1_1);
+        a4_1_1 = fma(vec4f(w1_t8.x), v1_1_t8, a4_1_1);
+        a5_1_1 = fma(vec4f(w1_t8.y), v1_1_t8, a5_1_1);
+        a6_1_1 = fma(vec4f(w1_t0.z), v1_1_t0, a6_1_1);
+        a7_1_1 = fma(vec4f(w1_t0.w), v1_1_t0, a7_1_1);
+        a6_1_1 = fma(vec4f(w1_t1.z), v1_1_t1, a6_1_1);
+        a7_1_1 = fma(vec4f(w1_t1.w), v1_1_t1, a7_1_1);
+        a6_1_1 = fma(vec4f(w1_t2.z), v1_1_t2, a6_1_1);
+        a7_1_1 = fma(vec4f(w1_t2.w), v1_1_t2, a7_1_1);
+        a6_1_1 = fma(vec4f(w1_t3.z), v1_1_t3, a6_1_1);
+        a7_1_1 = fma(vec4f(w1_t3.w), v1_1_t3, a7_1_1);
+        a6_1_1 = fma(vec4f(w1_t4.z), v1_1_t4, a6_1_1);
+        a7_1_1 = fma(vec4f(w1_t4.w), v1_1_t4, a7_1_1);
+        a6_1_1 = fma(vec4f(w1_t5.z), v1_1_t5, a6_1_1);
+        a7_1_1 = fma(vec4f(w1_t5.w), v1_1_t5, a7_1_1);
+        a6_1_1 = fma(vec4f(w1_t6.z), v1_1_t6, a6_1_1);
+        a7_1_1 = fma(vec4f(w1_t6.w), v1_1_t6, a7_1_1);
+        a6_1_1 = fma(vec4f(w1_t7.z), v1_1_t7, a6_1_1);
+        a7_1_1 = fma(vec4f(w1_t7.w), v1_1_t7, a7_1_1);
+        a6_1_1 = fma(vec4f(w1_t8.z), v1_1_t8, a6_1_1);
+        a7_1_1 = fma(vec4f(w1_t8.w), v1_1_t8, a7_1_1);
+        a8_1_1 = fma(vec4f(w2_t0.x), v1_1_t0, a8_1_1);
+        a9_1_1 = fma(vec4f(w2_t0.y), v1_1_t0, a9_1_1);
+        a8_1_1 = fma(vec4f(w2_t1.x), v1_1_t1, a8_1_1);
+        a9_1_1 = fma(vec4f(w2_t1.y), v1_1_t1, a9_1_1);
+        a8_1_1 = fma(vec4f(w2_t2.x), v1_1_t2, a8_1_1);
+        a9_1_1 = fma(vec4f(w2_t2.y), v1_1_t2, a9_1_1);
+        a8_1_1 = fma(vec4f(w2_t3.x), v1_1_t3, a8_1_1);
+        a9_1_1 = fma(vec4f(w2_t3.y), v1_1_t3, a9_1_1);
+        a8_1_1 = fma(vec4f(w2_t4.x), v1_1_t4, a8_1_1);
+        a9_1_1 = fma(vec4f(w2_t4.y), v1_1_t4, a9_1_1);
+        a8_1_1 = fma(vec4f(w2_t5.x), v1_1_t5, a8_1_1);
+        a9_1_1 = fma(vec4f(w2_t5.y), v1_1_t5, a9_1_1);
+        a8_1_1 = fma(vec4f(w2_t6.x), v1_1_t6, a8_1_1);
+        a9_1_1 = fma(vec4f(w2_t6.y), v1_1_t6, a9_1_1);
+        a8_1_1 = fma(vec4f(w2_t7.x), v1_1_t7, a8_1_1);
+        a9_1_1 = fma(vec4f(w2_t7.y), v1_1_t7, a9_1_1);
+        a8_1_1 = fma(vec4f(w2_t8.x), v1_1_t8, a8_1_1);
+        a9_1_1 = fma(vec4f(w2_t8.y), v1_1_t8, a9_1_1);
+        a10_1_1 = fma(vec4f(w2_t0.z), v1_1_t0, a10_1_1);
+        a11_1_1 = fma(vec4f(w2_t0.w), v1_1_t0, a11_1_1);
+        a10_1_1 = fma(vec4f(w2_t1.z), v1_1_t1, a10_1_1);
+        a11_1_1 = fma(vec4f(w2_t1.w), v1_1_t1, a11_1_1);
+        a10_1_1 = fma(vec4f(w2_t2.z), v1_1_t2, a10_1_1);
+        a11_1_1 = fma(vec4f(w2_t2.w), v1_1_t2, a11_1_1);
+        a10_1_1 = fma(vec4f(w2_t3.z), v1_1_t3, a10_1_1);
+        a11_1_1 = fma(vec4f(w2_t3.w), v1_1_t3, a11_1_1);
+        a10_1_1 = fma(vec4f(w2_t4.z), v1_1_t4, a10_1_1);
+        a11_1_1 = fma(vec4f(w2_t4.w), v1_1_t4, a11_1_1);
+        a10_1_1 = fma(vec4f(w2_t5.z), v1_1_t5, a10_1_1);
+        a11_1_1 = fma(vec4f(w2_t5.w), v1_1_t5, a11_1_1);
+        a10_1_1 = fma(vec4f(w2_t6.z), v1_1_t6, a10_1_1);
+        a11_1_1 = fma(vec4f(w2_t6.w), v1_1_t6, a11_1_1);
+        a10_1_1 = fma(vec4f(w2_t7.z), v1_1_t7, a10_1_1);
+        a11_1_1 = fma(vec4f(w2_t7.w), v1_1_t7, a11_1_1);
+        a10_1_1 = fma(vec4f(w2_t8.z), v1_1_t8, a10_1_1);
+        a11_1_1 = fma(vec4f(w2_t8.w), v1_1_t8, a11_1_1);
+        a12_1_1 = fma(vec4f(w3_t0.x), v1_1_t0, a12_1_1);
+        a13_1_1 = fma(vec4f(w3_t0.y), v1_1_t0, a13_1_1);
+        a12_1_1 = fma(vec4f(w3_t1.x), v1_1_t1, a12_1_1);
+        a13_1_1 = fma(vec4f(w3_t1.y), v1_1_t1, a13_1_1);
+        a12_1_1 = fma(vec4f(w3_t2.x), v1_1_t2, a12_1_1);
+        a13_1_1 = fma(vec4f(w3_t2.y), v1_1_t2, a13_1_1);
+        a12_1_1 = fma(vec4f(w3_t3.x), v1_1_t3, a12_1_1);
+        a13_1_1 = fma(vec4f(w3_t3.y), v1_1_t3, a13_1_1);
+        a12_1_1 = fma(vec4f(w3_t4.x), v1_1_t4, a12_1_1);
+        a13_1_1 = fma(vec4f(w3_t4.y), v1_1_t4, a13_1_1);
+        a12_1_1 = fma(vec4f(w3_t5.x), v1_1_t5, a12_1_1);
+        a13_1_1 = fma(vec4f(w3_t5.y), v1_1_t5, a13_1_1);
+        a12_1_1 = fma(vec4f(w3_t6.x), v1_1_t6, a12_1_1);
+        a13_1_1 = fma(vec4f(w3_t6.y), v1_1_t6, a13_1_1);
+        a12_1_1 = fma(vec4f(w3_t7.x), v1_1_t7, a12_1_1);
+        a13_1_1 = fma(vec4f(w3_t7.y), v1_1_t7, a13_1_1);
+        a12_1_1 = fma(vec4f(w3_t8.x), v1_1_t8, a12_1_1);
+        a13_1_1 = fma(vec4f(w3_t8.y), v1_1_t8, a13_1_1);
+        a14_1_1 = fma(vec4f(w3_t0.z), v1_1_t0, a14_1_1);
+        a15_1_1 = fma(vec4f(w3_t0.w), v1_1_t0, a15_1_1);
+        a14_1_1 = fma(vec4f(w3_t1.z), v1_1_t1, a14_1_1);
+        a15_1_1 = fma(vec4f(w3_t1.w), v1_1_t1, a15_1_1);
+        a14_1_1 = fma(vec4f(w3_t2.z), v1_1_t2, a14_1_1);
+        a15_1_1 = fma(vec4f(w3_t2.w), v1_1_t2, a15_1_1);
+        a14_1_1 = fma(vec4f(w3_t3.z), v1_1_t3, a14_1_1);
+        a15_1_1 = fma(vec4f(w3_t3.w), v1_1_t3, a15_1_1);
+        a14_1_1 = fma(vec4f(w3_t4.z), v1_1_t4, a14_1_1);
+        a15_1_1 = fma(vec4f(w3_t4.w), v1_1_t4, a15_1_1);
+        a14_1_1 = fma(vec4f(w3_t5.z), v1_1_t5, a14_1_1);
+        a15_1_1 = fma(vec4f(w3_t5.w), v1_1_t5, a15_1_1);
+        a14_1_1 = fma(vec4f(w3_t6.z), v1_1_t6, a14_1_1);
+        a15_1_1 = fma(vec4f(w3_t6.w), v1_1_t6, a15_1_1);
+        a14_1_1 = fma(vec4f(w3_t7.z), v1_1_t7, a14_1_1);
+        a15_1_1 = fma(vec4f(w3_t7.w), v1_1_t7, a15_1_1);
+        a14_1_1 = fma(vec4f(w3_t8.z), v1_1_t8, a14_1_1);
+        a15_1_1 = fma(vec4f(w3_t8.w), v1_1_t8, a15_1_1);
+        layer += 1;
+        wi += 36u;
+    }
+    if (!wk.valid) {
+        return;
+    }
+    let x0 = xq * 4u;
+    if (cob * 16u + 0u < p.cout) {
+        let co = cob * 16u + 0u;
+        let b = select(0.0, bias[co], p.has_bias != 0u);
+        let plane = i32((p.n0 + n) * p.cout + co);
+        if (oy0 + 0u < p.ho) {
+            let rb = vec2i(i32(oy0 + 0u), plane);
+            store4(rb, x0 + 0u, a0_0_0, b);
+            store4(rb, x0 + 4u, a0_0_1, b);
+        }
+        if (oy0 + 1u < p.ho) {
+            let rb = vec2i(i32(oy0 + 1u), plane);
+            store4(rb, x0 + 0u, a0_1_0, b);
+            store4(rb, x0 + 4u, a0_1_1, b);
+        }
+    }
+    if (cob * 16u + 1u < p.cout) {
+        let co = cob * 16u + 1u;
+        let b = select(0.0, bias[co], p.has_bias != 0u);
+        let plane = i32((p.n0 + n) * p.cout + co);
+        if (oy0 + 0u < p.ho) {
+            let rb = vec2i(i32(oy0 + 0u), plane);
+            store4(rb, x0 + 0u, a1_0_0, b);
+            store4(rb, x0 + 4u, a1_0_1, b);
+        }
+        if (oy0 + 1u < p.ho) {
+            let rb = vec2i(i32(oy0 + 1u), plane);
+            store4(rb, x0 + 0u, a1_1_0, b);
+            store4(rb, x0 + 4u, a1_1_1, b);
+        }
+    }
+    if (cob * 16u + 2u < p.cout) {
+        let co = cob * 16u + 2u;
+        let b = select(0.0, bias[co], p.has_bias != 0u);
+        let plane = i32((p.n0 + n) * p.cout + co);
+        if (oy0 + 0u < p.ho) {
+            let rb = vec2i(i32(oy0 + 0u), plane);
+            store4(rb, x0 + 0u, a2_0_0, b);
+            store4(rb, x0 + 4u, a2_0_1, b);
+        }
+        if (oy0 + 1u < p.ho) {
+            let rb = vec2i(i32(oy0 + 1u), plane);
+            store4(rb, x0 + 0u, a2_1_0, b);
+            store4(rb, x0 + 4u, a2_1_1, b);
+        }
+    }
+    if (cob * 16u + 3u < p.cout) {
+        let co = cob * 16u + 3u;
+        let b = select(0.0, bias[co], p.has_bias != 0u);
+        let plane = i32((p.n0 + n) * p.cout + co);
+        if (oy0 + 0u < p.ho) {
+            let rb = vec2i(i32(oy0 + 0u), plane);
+            store4(rb, x0 + 0u, a3_0_0, b);
+            store4(rb, x0 + 4u, a3_0_1, b);
+        }
+        if (oy0 + 1u < p.ho) {
+            let rb = vec2i(i32(oy0 + 1u), plane);
+            store4(rb, x0 + 0u, a3_1_0, b);
+            store4(rb, x0 + 4u, a3_1_1, b);
+        }
+    }
+    if (cob * 16u + 4u < p.cout) {
+        let co = cob * 16u + 4u;
+        let b = select(0.0, bias[co], p.has_bias != 0u);
+        let plane = i32((p.n0 + n) * p.cout + co);
+        if (oy0 + 0u < p.ho) {
+            let rb = vec2i(i32(oy0 + 0u), plane);
+            store4(rb, x0 + 0u, a4_0_0, b);
+            store4(rb, x0 + 4u, a4_0_1, b);
+        }
+        if (oy0 + 1u < p.ho) {
+            let rb = vec2i(i32(oy0 + 1u), plane);
+            store4(rb, x0 + 0u, a4_1_0, b);
+            store4(rb, x0 + 4u, a4_1_1, b);
+        }
+    }
+    if (cob * 16u + 5u < p.cout) {
+        let co = cob * 16u + 5u;
+        let b = select(0.0, bias[co], p.has_bias != 0u);
+        let plane = i32((p.n0 + n) * p.cout + co);
+        if (oy0 + 0u < p.ho) {
+            let rb = vec2i(i32(oy0 + 0u), plane);
+            store4(rb, x0 + 0u, a5_0_0, b);
+            store4(rb, x0 + 4u, a5_0_1, b);
+        }
+        if (oy0 + 1u < p.ho) {
+            let rb = vec2i(i32(oy0 + 1u), plane);
+            store4(rb, x0 + 0u, a5_1_0, b);
+            store4(rb, x0 + 4u, a5_1_1, b);
+        }
+    }
+    if (cob * 16u + 6u < p.cout) {
+        let co = cob * 16u + 6u;
+        let b = select(0.0, bias[co], p.has_bias != 0u);
+        let plane = i32((p.n0 + n) * p.cout + co);
+        if (oy0 + 0u < p.ho) {
+            let rb = vec2i(i32(oy0 + 0u), plane);
+            store4(rb, x0 + 0u, a6_0_0, b);
+            store4(rb, x0 + 4u, a6_0_1, b);
+        }
+        if (oy0 + 1u < p.ho) {
+            let rb = vec2i(i32(oy0 + 1u), plane);
+            store4(rb, x0 + 0u, a6_1_0, b);
+            store4(rb, x0 + 4u, a6_1_1, b);
+        }
+    }
+    if (cob * 16u + 7u < p.cout) {
+        let co = cob * 16u + 7u;
+        let b = select(0.0, bias[co], p.has_bias != 0u);
+        let plane = i32((p.n0 + n) * p.cout + co);
+        if (oy0 + 0u < p.ho) {
+            let rb = vec2i(i32(oy0 + 0u), plane);
+            store4(rb, x0 + 0u, a7_0_0, b);
+            store4(rb, x0 + 4u, a7_0_1, b);
+        }
+        if (oy0 + 1u < p.ho) {
+            let rb = vec2i(i32(oy0 + 1u), plane);
+            store4(rb, x0 + 0u, a7_1_0, b);
+            store4(rb, x0 + 4u, a7_1_1, b);
+        }
+    }
+    if (cob * 16u + 8u < p.cout) {
+        let co = cob * 16u + 8u;
+        let b = select(0.0, bias[co], p.has_bias != 0u);
+        let plane = i32((p.n0 + n) * p.cout + co);
+        if (oy0 + 0u < p.ho) {
+            let rb = vec2i(i32(oy0 + 0u), plane);
+            store4(rb, x0 + 0u, a8_0_0, b);
+            store4(rb, x0 + 4u, a8_0_1, b);
+        }
+        if (oy0 + 1u < p.ho) {
+            let rb = vec2i(i32(oy0 + 1u), plane);
+            store4(rb, x0 + 0u, a8_1_0, b);
+            store4(rb, x0 + 4u, a8_1_1, b);
+        }
+    }
+    if (cob * 16u + 9u < p.cout) {
+        let co = cob * 16u + 9u;
+        let b = select(0.0, bias[co], p.has_bias != 0u);
+        let plane = i32((p.n0 + n) * p.cout + co);
+        if (oy0 + 0u < p.ho) {
+            let rb = vec2i(i32(oy0 + 0u), plane);
+            store4(rb, x0 + 0u, a9_0_0, b);
+            store4(rb, x0 + 4u, a9_0_1, b);
+        }
+        if (oy0 + 1u < p.ho) {
+            let rb = vec2i(i32(oy0 + 1u), plane);
+            store4(rb, x0 + 0u, a9_1_0, b);
+            store4(rb, x0 + 4u, a9_1_1, b);
+        }
+    }
+    if (cob * 16u + 10u < p.cout) {
+        let co = cob * 16u + 10u;
+        let b = select(0.0, bias[co], p.has_bias != 0u);
+        let plane = i32((p.n0 + n) * p.cout + co);
+        if (oy0 + 0u < p.ho) {
+            let rb = vec2i(i32(oy0 + 0u), plane);
+            store4(rb, x0 + 0u, a10_0_0, b);
+            store4(rb, x0 + 4u, a10_0_1, b);
+        }
+        if (oy0 + 1u < p.ho) {
+            let rb = vec2i(i32(oy0 + 1u), plane);
+            store4(rb, x0 + 0u, a10_1_0, b);
+            store4(rb, x0 + 4u, a10_1_1, b);
+        }
+    }
+    if (cob * 16u + 11u < p.cout) {
+        let co = cob * 16u + 11u;
+        let b = select(0.0, bias[co], p.has_bias != 0u);
+        let plane = i32((p.n0 + n) * p.cout + co);
+        if (oy0 + 0u < p.ho) {
+            let rb = vec2i(i32(oy0 + 0u), plane);
+            store4(rb, x0 + 0u, a11_0_0, b);
+            store4(rb, x0 + 4u, a11_0_1, b);
+        }
+        if (oy0 + 1u < p.ho) {
+            let rb = vec2i(i32(oy0 + 1u), plane);
+            store4(rb, x0 + 0u, a11_1_0, b);
+            store4(rb, x0 + 4u, a11_1_1, b);
+        }
+    }
+    if (cob * 16u + 12u < p.cout) {
+        let co = cob * 16u + 12u;
+        let b = select(0.0, bias[co], p.has_bias != 0u);
+        let plane = i32((p.n0 + n) * p.cout + co);
+        if (oy0 + 0u < p.ho) {
+            let rb = vec2i(i32(oy0 + 0u), plane);
+            store4(rb, x0 + 0u, a12_0_0, b);
+            store4(rb, x0 + 4u, a12_0_1, b);
+        }
+        if (oy0 + 1u < p.ho) {
+            let rb = vec2i(i32(oy0 + 1u), plane);
+            store4(rb, x0 + 0u, a12_1_0, b);
+            store4(rb, x0 + 4u, a12_1_1, b);
+        }
+    }
+    if (cob * 16u + 13u < p.cout) {
+        let co = cob * 16u + 13u;
+        let b = select(0.0, bias[co], p.has_bias != 0u);
+        let plane = i32((p.n0 + n) * p.cout + co);
+        if (oy0 + 0u < p.ho) {
+            let rb = vec2i(i32(oy0 + 0u), plane);
+            store4(rb, x0 + 0u, a13_0_0, b);
+            store4(rb, x0 + 4u, a13_0_1, b);
+        }
+        if (oy0 + 1u < p.ho) {
+            let rb = vec2i(i32(oy0 + 1u), plane);
+            store4(rb, x0 + 0u, a13_1_0, b);
+            store4(rb, x0 + 4u, a13_1_1, b);
+        }
+    }
+    if (cob * 16u + 14u < p.cout) {
+        let co = cob * 16u + 14u;
+        let b = select(0.0, bias[co], p.has_bias != 0u);
+        let plane = i32((p.n0 + n) * p.cout + co);
+        if (oy0 + 0u < p.ho) {
+            let rb = vec2i(i32(oy0 + 0u), plane);
+            store4(rb, x0 + 0u, a14_0_0, b);
+            store4(rb, x0 + 4u, a14_0_1, b);
+        }
+        if (oy0 + 1u < p.ho) {
+            let rb = vec2i(i32(oy0 + 1u), plane);
+            store4(rb, x0 + 0u, a14_1_0, b);
+            store4(rb, x0 + 4u, a14_1_1, b);
+        }
+    }
+    if (cob * 16u + 15u < p.cout) {
+        let co = cob * 16u + 15u;
+        let b = select(0.0, bias[co], p.has_bias != 0u);
+        let plane = i32((p.n0 + n) * p.cout + co);
+        if (oy0 + 0u < p.ho) {
+            let rb = vec2i(i32(oy0 + 0u), plane);
+            store4(rb, x0 + 0u, a15_0_0, b);
+            store4(rb, x0 + 4u, a15_0_1, b);
+        }
+        if (oy0 + 1u < p.ho) {
+            let rb = vec2i(i32(oy0 + 1u), plane);
+            store4(rb, x0 + 0u, a15_1_0, b);
+            store4(rb, x0 + 4u, a15_1_1, b);
+        }
+    }
+}
+
 //!include nn/common/activation.wgsl
 //!include nn/common/conv_work.wgsl
 //!include nn/common/conv_window.part.wgsl

@@ -158,6 +158,8 @@ const UNIFORM_WEIGHTS: usize = 16384;
 
 /// Output channels per invocation of the tiled 3×3 kernel (its WGSL is written for this value).
 const TILE_M: usize = 8;
+/// Output channels per invocation of the wide fused 3×3 entry (`conv3x3_m16_fused`).
+const WIDE_M: usize = 16;
 /// Output channels per invocation of the blocked kernel (its WGSL is written for this value).
 const BLOCKED_M: usize = 16;
 /// Output rows per invocation of the tiled 3×3 kernel.
@@ -1111,28 +1113,44 @@ fn padded_texture(
 /// Planes the fused kernels' uniform block of input factors holds (16 KiB of vec4s).
 const FUSED_PLANES: usize = 1024;
 
-/// The fused texture kernel (file, entry) that reads this conv's window straight from a feature-map
-/// texture (nn/common/conv_window.part.wgsl), where there is one: 3×3 stride 1 (input upsampled or not)
-/// and stride 2 with pad 1, 9×9 with pad 4, zero or reflect.
+/// The fused texture kernel (file, entry, output channels per block) that reads this conv's window
+/// straight from a feature-map texture (nn/common/conv_window.part.wgsl), where there is one: 3×3
+/// stride 1 (input upsampled or not) and stride 2 with pad 1, 9×9 with pad 4, zero or reflect. A 3×3
+/// layer of 16 or more channels takes the wide entry (16 per block, so each fetched window feeds twice
+/// the multiply-adds) when its weight windows fit.
 fn fused_kernel(
+    ctx: &stylos_gpu::GpuContext,
     kind: Padded,
     s: &Shape,
     o: &Conv2dOptions,
     up: usize,
-) -> Option<(&'static str, String)> {
+    m: usize,
+) -> Option<(&'static str, String, usize)> {
     let pad = o.padding;
     let uniform = |p: usize| pad == Padding::uniform(p);
     let planes_fit = s.n * s.cin <= FUSED_PLANES;
+    let cout_g = s.cout / o.groups;
     match kind {
         Padded::Tiled3x3 if uniform(1) && planes_fit => {
-            Some(("nn/conv2d_3x3_fused.wgsl", "conv3x3_fused".into()))
+            let wide = cout_g >= WIDE_M
+                && weight_window(ctx, kind, WIDE_M * s.cin * 9, cout_g.div_ceil(WIDE_M)).is_some();
+            Some(if wide {
+                (
+                    "nn/conv2d_3x3_fused.wgsl",
+                    format!("conv3x3_m{WIDE_M}_fused"),
+                    WIDE_M,
+                )
+            } else {
+                ("nn/conv2d_3x3_fused.wgsl", "conv3x3_fused".into(), m)
+            })
         }
         Padded::Blocked if uniform(1) && up == 1 && planes_fit => {
-            Some(("nn/conv2d_s2_fused.wgsl", "conv_s2_fused".into()))
+            Some(("nn/conv2d_s2_fused.wgsl", "conv_s2_fused".into(), m))
         }
         Padded::Row9 if uniform(4) && up == 1 && planes_fit => Some((
             "nn/conv2d_row9_fused.wgsl",
-            format!("conv_row9_m{}_fused", row9_block(s.cout / o.groups).0),
+            format!("conv_row9_m{}_fused", row9_block(cout_g).0),
+            m,
         )),
         _ => None,
     }
@@ -1198,6 +1216,23 @@ fn conv_textured(
         geo.wp
     }
     .next_multiple_of(4);
+    let identity = InputTransform::default();
+    let t = transform.unwrap_or(&identity);
+    let fused = match x {
+        FeatureMap::Texture(x) if t.affine.residual.is_none() => {
+            fused_kernel(ctx, kind, s, o, t.up(), m).map(|kernel| (x, kernel))
+        }
+        _ => None,
+    };
+    // The wide fused entry packs its own channel blocks, with its own weight window.
+    let (m, window) = match &fused {
+        Some((_, (_, _, wide))) if *wide != m => {
+            let nblk = o.groups * cout_g.div_ceil(*wide);
+            let len = wide * (s.cin / o.groups) * s.kh * s.kw;
+            (*wide, weight_window(ctx, kind, len, nblk).unwrap_or(1))
+        }
+        _ => (m, window),
+    };
     // Every window binds a whole uniform block, so the weights have one block of slack past the end.
     let ncob = cout_g.div_ceil(m);
     let nblk = o.groups * ncob;
@@ -1209,18 +1244,10 @@ fn conv_textured(
     };
     let uniform = pack_weights(b, weight, o.groups, m, uniform_len)?;
     let act = act_constant(o.activation);
-    let identity = InputTransform::default();
-    let t = transform.unwrap_or(&identity);
-    let fused = match x {
-        FeatureMap::Texture(x) if t.affine.residual.is_none() => {
-            fused_kernel(kind, s, o, t.up()).map(|kernel| (x, kernel))
-        }
-        _ => None,
-    };
     // A fused kernel reads the feature map itself, all images at once, with its window's geometry and
     // input factors bound after the output; the others read a padded copy made per chunk of images.
     let (conv, window_bindings, source, chunk) = match fused {
-        Some((x, (file, entry))) => {
+        Some((x, (file, entry, _))) => {
             let constants = [
                 act[0],
                 ("ACT_IN", t.affine.act.code() as f64),

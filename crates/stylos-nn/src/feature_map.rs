@@ -256,8 +256,8 @@ mod tests {
 
     #[test]
     fn feature_map_textures_match_the_cpu_reference() {
-        // A conv on a texture input through each texture kernel (3×3, 9×9 with 8 and 4 channels per
-        // block, 3×3 stride 2), with a pending normalisation, activation and upsampling, reflect and
+        // A conv on a texture input through each texture kernel (3×3 with 8 and 16 channels per block,
+        // 9×9 with 8 and 4, 3×3 stride 2), with a pending normalisation, activation and upsampling, reflect and
         // zero padding, widths that leave a partial last texel; then statistics, a residual add and
         // the copies out, against the CPU ops.
         let ctx = test_ctx();
@@ -272,7 +272,7 @@ mod tests {
             padding: Padding::new(0, 1, 0, 1),
             ..Conv2dOptions::new(stride, 0)
         };
-        let cases: [Case; 9] = [
+        let cases: [Case; 11] = [
             (
                 [2, 8, 16, 30],
                 8,
@@ -332,6 +332,23 @@ mod tests {
             ),
             ([1, 4, 16, 18], 8, 3, same(1), 2, Activation::Relu),
             ([1, 8, 16, 22], 16, 3, same(2), 1, Activation::None),
+            // 16 or more output channels: the wide 3×3 entry, with a partial last block of channels.
+            (
+                [2, 16, 16, 30],
+                32,
+                3,
+                Conv2dOptions::new(1, 1).with_mode(rf),
+                1,
+                Activation::Relu,
+            ),
+            (
+                [1, 8, 8, 13],
+                24,
+                3,
+                Conv2dOptions::new(1, 1),
+                2,
+                Activation::None,
+            ),
         ];
         let mut b = Batch::new(&ctx);
         let mut pending: Vec<(Tensor, Vec<f32>, String, f32)> = Vec::new();
@@ -448,6 +465,7 @@ mod tests {
             ctx.set_profiling(false);
             for entry in [
                 "conv3x3_fused",
+                "conv3x3_m16_fused",
                 "conv_s2_fused",
                 "conv_row9_m8_fused",
                 "conv_row9_m4_fused",
