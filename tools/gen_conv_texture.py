@@ -410,7 +410,24 @@ def row9_fused() -> str:
     assert count == 2, count
     assert "textureLoad" not in out
     out = fused(out, "conv_row9_m8")
-    return out.replace("fn conv_row9_m4_texture(", "fn conv_row9_m4_fused(")
+    out = out.replace("fn conv_row9_m4_texture(", "fn conv_row9_m4_fused(")
+    return with_three_channel_entry(out)
+
+
+def with_three_channel_entry(out: str) -> str:
+    """Adds conv_row9_m3_fused: the 4-channel 9x9 entry without its fourth channel, for 3-channel
+    layers (the transformer's output conv), which otherwise spend a quarter of their multiply-adds on
+    a channel that is never stored. It reads the same 4-channel weight packing."""
+    start = out.index("@compute @workgroup_size(64)\nfn conv_row9_m4_fused(")
+    end = out.index("\n}\n", start) + 3
+    entry = out[start:end].replace("fn conv_row9_m4_fused(", "fn conv_row9_m3_fused(")
+    store = re.search(r"\n    if \(cob \* 4u \+ 3u < p\.cout_g\) \{\n.*?\n    \}", entry, re.S)
+    assert store and "a3_" in store.group(0)
+    entry = entry[: store.start()] + entry[store.end():]
+    lines = [line for line in entry.split("\n") if "a3_" not in line]
+    entry = "\n".join(lines)
+    note = "\n// Three-channel variant: the 4-channel entry without its fourth channel (same weight packing).\n"
+    return out[:end] + note + entry + out[end:]
 
 
 def main() -> None:

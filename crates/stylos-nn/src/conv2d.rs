@@ -1147,9 +1147,13 @@ fn fused_kernel(
         Padded::Blocked if uniform(1) && up == 1 && planes_fit => {
             Some(("nn/conv2d_s2_fused.wgsl", "conv_s2_fused".into(), m))
         }
+        // Three channels (an RGB output) take the 4-channel entry without its unused fourth.
         Padded::Row9 if uniform(4) && up == 1 && planes_fit => Some((
             "nn/conv2d_row9_fused.wgsl",
-            format!("conv_row9_m{}_fused", row9_block(cout_g).0),
+            match cout_g {
+                3 => "conv_row9_m3_fused".into(),
+                _ => format!("conv_row9_m{}_fused", row9_block(cout_g).0),
+            },
             m,
         )),
         _ => None,

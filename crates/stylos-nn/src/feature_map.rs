@@ -257,7 +257,7 @@ mod tests {
     #[test]
     fn feature_map_textures_match_the_cpu_reference() {
         // A conv on a texture input through each texture kernel (3×3 with 8 and 16 channels per block,
-        // 9×9 with 8 and 4, 3×3 stride 2), with a pending normalisation, activation and upsampling, reflect and
+        // 9×9 with 8, 4 and 3, 3×3 stride 2), with a pending normalisation, activation and upsampling, reflect and
         // zero padding, widths that leave a partial last texel; then statistics, a residual add and
         // the copies out, against the CPU ops.
         let ctx = test_ctx();
@@ -272,7 +272,7 @@ mod tests {
             padding: Padding::new(0, 1, 0, 1),
             ..Conv2dOptions::new(stride, 0)
         };
-        let cases: [Case; 11] = [
+        let cases: [Case; 12] = [
             (
                 [2, 8, 16, 30],
                 8,
@@ -348,6 +348,15 @@ mod tests {
                 Conv2dOptions::new(1, 1),
                 2,
                 Activation::None,
+            ),
+            // Four output channels of a 9×9 (three take their own entry), zero padding.
+            (
+                [1, 8, 16, 36],
+                4,
+                9,
+                Conv2dOptions::new(1, 4),
+                1,
+                Activation::Relu,
             ),
         ];
         let mut b = Batch::new(&ctx);
@@ -469,6 +478,7 @@ mod tests {
                 "conv_s2_fused",
                 "conv_row9_m8_fused",
                 "conv_row9_m4_fused",
+                "conv_row9_m3_fused",
                 "stats_texture",
                 "affine_to_texture",
                 "affine_to_buffer",
