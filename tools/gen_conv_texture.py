@@ -278,13 +278,15 @@ def fused(out: str, entry: str) -> str:
     return out + "//!include nn/common/conv_window.part.wgsl\n"
 
 
-def fused3x3_entry(m: int) -> str:
+def fused3x3_entry(m: int, unroll: int = 1) -> str:
     """A fused 3x3 entry point for M = `m` output channels (a multiple of 4) x 2 rows x 8 pixels per
     invocation, written out directly in the same shape as the M = 8 entry derived from the texture
     variant: the window is fetched and transformed once per input channel for all M channels, so more
     channels per invocation spend a smaller share of the time on it. Packed weights
     [cout/M][cin][9][M]: each tap's M weights are M/4 vec4s, vec4 k of an input channel loaded by lane
-    k % 8 of load k / 8."""
+    k % 8 of load k / 8. With `unroll` = 2 each loop iteration takes two input channels (cin must be
+    even): lavapipe stores every accumulator under the loop's mask once per iteration (a load, a blend
+    and a store), so two channels per iteration halve that."""
     mv = m // 4
     per_cin = 9 * mv
     name = f"conv3x3_m{m}_fused"
@@ -308,39 +310,44 @@ def fused3x3_entry(m: int) -> str:
         "    let ty = i32(oy0);",
         "    let tx = i32(xq);",
         f"    var wi = wk.blk * p.cin * {per_cin}u;",
-        "    for (var ci = 0u; ci < p.cin; ci++) {",
+        "    for (var ci = 0u; ci < p.cin; ci++) {" if unroll == 1 else f"    for (var ci = 0u; ci < p.cin; ci += {unroll}u) {{",
     ]
-    for r in range(4):
-        lines.append(f"        let q{r} = window12(tx, ty + {r}, layer);")
-        lines += [f"        let r{r}_{c} = q{r}.{'abc'[c]};" for c in range(3)]
-    full, rest = divmod(per_cin, 8)
-    for i in range(full):
-        lines.append(f"        let g{i} = wf[wi + {8 * i}u + lane % 8u];")
-    if rest:
-        lines.append(f"        let g{full} = wf[wi + {8 * full}u + lane % {rest}u];")
-    for t in range(9):
-        ky, kx = divmod(t, 3)
-        for h in range(mv):
-            k = t * mv + h
-            parts = ", ".join(f"subgroupBroadcast(g{k // 8}.{comp}, {k % 8}u)" for comp in "xyzw")
-            lines.append(f"        let w{h}_t{t} = vec4f({parts});")
+    fmas: dict = {}
+    for u in range(unroll):
+        sfx = "" if unroll == 1 else f"_c{u}"
+        plane = "layer" if u == 0 else f"layer + {u}"
+        for r in range(4):
+            lines.append(f"        let q{r}{sfx} = window12(tx, ty + {r}, {plane});")
+            lines += [f"        let r{r}_{c}{sfx} = q{r}{sfx}.{'abc'[c]};" for c in range(3)]
+        full, rest = divmod(per_cin, 8)
+        base = "wi" if u == 0 else f"wi + {u * per_cin}u"
+        for i in range(full):
+            lines.append(f"        let g{i}{sfx} = wf[{base} + {8 * i}u + lane % 8u];")
+        if rest:
+            lines.append(f"        let g{full}{sfx} = wf[{base} + {8 * full}u + lane % {rest}u];")
+        for t in range(9):
+            ky, kx = divmod(t, 3)
+            for h in range(mv):
+                k = t * mv + h
+                parts = ", ".join(f"subgroupBroadcast(g{k // 8}{sfx}.{comp}, {k % 8}u)" for comp in "xyzw")
+                lines.append(f"        let w{h}_t{t}{sfx} = vec4f({parts});")
+            for r in range(2):
+                for j in range(2):
+                    a0, a1 = f"r{r + ky}_{j}{sfx}", f"r{r + ky}_{j + 1}{sfx}"
+                    expr = {0: a0, 1: f"vec4f({a0}.yzw, {a1}.x)", 2: f"vec4f({a0}.zw, {a1}.xy)"}[kx]
+                    lines.append(f"        let v{r}_{j}_t{t}{sfx} = {expr};")
         for r in range(2):
             for j in range(2):
-                src = f"r{r + ky}"
-                a0, a1 = f"{src}_{j}", f"{src}_{j + 1}"
-                expr = {0: a0, 1: f"vec4f({a0}.yzw, {a1}.x)", 2: f"vec4f({a0}.zw, {a1}.xy)"}[kx]
-                lines.append(f"        let v{r}_{j}_t{t} = {expr};")
-    fmas = {}
-    for r in range(2):
-        for j in range(2):
-            for c in range(m):
-                h, comp = divmod(c, 4)
-                acc = f"a{c}_{r}_{j}"
-                fmas[acc] = [f"        {acc} = fma(vec4f(w{h}_t{t}.{'xyzw'[comp]}), v{r}_{j}_t{t}, {acc});" for t in range(9)]
+                for c in range(m):
+                    h, comp = divmod(c, 4)
+                    acc = f"a{c}_{r}_{j}"
+                    fmas.setdefault(acc, []).extend(
+                        f"        {acc} = fma(vec4f(w{h}_t{t}{sfx}.{'xyzw'[comp]}), v{r}_{j}_t{t}{sfx}, {acc});"
+                        for t in range(9))
     lines += interleaved(fmas)
     lines += [
-        "        layer += 1;",
-        f"        wi += {per_cin}u;",
+        f"        layer += {unroll};",
+        f"        wi += {unroll * per_cin}u;",
         "    }",
         "    if (!wk.valid) {",
         "        return;",
@@ -377,7 +384,7 @@ def tiled3x3_fused() -> str:
         out = out.replace(old, new)
     assert "textureLoad" not in out
     head, tail = out.split("\n//!include", 1)
-    out = head + "\n\n// Wide variant: 16 output channels per invocation (layers of 16 or more channels).\n" + fused3x3_entry(16) + "\n//!include" + tail
+    out = head + "\n\n// Wide variant: 16 output channels per invocation (layers of 16 or more channels).\n" + fused3x3_entry(16, unroll=2) + "\n//!include" + tail
     return fused(out, "conv3x3")
 
 

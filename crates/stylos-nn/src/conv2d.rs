@@ -1116,8 +1116,8 @@ const FUSED_PLANES: usize = 1024;
 /// The fused texture kernel (file, entry, output channels per block) that reads this conv's window
 /// straight from a feature-map texture (nn/common/conv_window.part.wgsl), where there is one: 3×3
 /// stride 1 (input upsampled or not) and stride 2 with pad 1, 9×9 with pad 4, zero or reflect. A 3×3
-/// layer of 16 or more channels takes the wide entry (16 per block, so each fetched window feeds twice
-/// the multiply-adds) when its weight windows fit.
+/// layer of 16 or more channels and an even number of inputs takes the wide entry (16 per block, so
+/// each fetched window feeds twice the multiply-adds) when its weight windows fit.
 fn fused_kernel(
     ctx: &stylos_gpu::GpuContext,
     kind: Padded,
@@ -1132,7 +1132,9 @@ fn fused_kernel(
     let cout_g = s.cout / o.groups;
     match kind {
         Padded::Tiled3x3 if uniform(1) && planes_fit => {
+            // The wide entry takes two input channels per loop iteration.
             let wide = cout_g >= WIDE_M
+                && s.cin.is_multiple_of(2)
                 && weight_window(ctx, kind, WIDE_M * s.cin * 9, cout_g.div_ceil(WIDE_M)).is_some();
             Some(if wide {
                 (
