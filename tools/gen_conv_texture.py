@@ -103,6 +103,38 @@ def vec4_weight_loads(out: str) -> str:
     return out
 
 
+def unrolled(out: str, var: str, factor: int) -> str:
+    """Every `for (var <var> = 0u; <var> < Nu; <var>++) { body }` with `factor` copies of the body per
+    iteration, each in its own block with `<var>` bound to its value (the whole loop when factor = N).
+    lavapipe loads, blends under the loop's mask and stores every value a loop carries once per
+    iteration, which for 128 accumulators and a short body costs as much as a fifth of the body."""
+    head = re.compile(rf"( *)for \(var {var} = 0u; {var} < (\d+)u; {var}\+\+\) \{{\n")
+    pos = 0
+    while (m := head.search(out, pos)) is not None:
+        ind, count = m.group(1), int(m.group(2))
+        assert count % factor == 0, (count, factor)
+        depth, i = 1, m.end()
+        while depth:
+            depth += {"{": 1, "}": -1}.get(out[i], 0)
+            i += 1
+        body = out[m.end():i - 1].rstrip(" ")
+        body = "".join(f"    {line}\n" if line else "\n" for line in body.rstrip("\n").split("\n"))
+        outer = f"{var}{factor}"
+        copies = []
+        for k in range(factor):
+            value = f"{k}u" if factor == count else (outer if k == 0 else f"{outer} + {k}u")
+            copies.append(f"{ind}    {{\n{ind}        let {var} = {value};\n{body}{ind}    }}\n")
+        if factor == count:
+            new = "".join(c[4:].replace("\n    ", "\n") for c in copies)
+        else:
+            new = f"{ind}for (var {outer} = 0u; {outer} < {count}u; {outer} += {factor}u) {{\n" + "".join(copies) + f"{ind}}}"
+        # The loop's closing brace and the newline after it.
+        end = i + 1 if out[i:i + 1] == "\n" else i
+        out = out[:m.start()] + new.rstrip("\n") + "\n" + out[end:]
+        pos = m.start() + len(new)
+    return out
+
+
 def tiled3x3() -> str:
     out = common((NN / "conv2d_3x3_subgroup.wgsl").read_text(), "@group(0) @binding(1) var<storage, read> xp: array<vec4f>;")
     out = out.replace("fn conv3x3_subgroup(", "fn conv3x3_texture(")
@@ -440,11 +472,13 @@ def with_three_channel_entry(out: str) -> str:
 def main() -> None:
     targets = {
         "conv2d_3x3_texture.wgsl": tiled3x3(),
+        # The stride-2 kernels' three kernel rows unrolled (see unrolled). The same by three for the
+        # 9x9 kernels made them 20-30% slower: more window values live at once, and more spills.
         "conv2d_row9_texture.wgsl": row9(),
-        "conv2d_s2_texture.wgsl": stride2(),
+        "conv2d_s2_texture.wgsl": unrolled(stride2(), "ky", 3),
         "conv2d_3x3_fused.wgsl": tiled3x3_fused(),
         "conv2d_row9_fused.wgsl": row9_fused(),
-        "conv2d_s2_fused.wgsl": stride2_fused(),
+        "conv2d_s2_fused.wgsl": unrolled(stride2_fused(), "ky", 3),
     }
     stale = False
     for name, text in targets.items():
