@@ -53,11 +53,18 @@ fn texel(wid: u32, li: u32, k: u32, pf: vec4f) -> Texel {
 }
 
 @group(0) @binding(6) var out_texture: texture_storage_3d<rgba32float, write>;
+@group(0) @binding(8) var<storage, read_write> out4: array<vec4f>;
+@group(0) @binding(9) var<storage, read_write> out1: array<f32>;
+// The _tf entry points take each plane's (m, a, b) from this block (conv_input_factors.wgsl) instead
+// of computing them from four storage loads, which lavapipe runs lane by lane, per invocation.
+@group(0) @binding(10) var<uniform> tf: array<vec4f, 1024>;
 
-@compute @workgroup_size(256)
-fn affine_to_texture(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u, @builtin(local_invocation_index) li: u32) {
-    let wid = wg.x + wg.y * nwg.x;
-    let pf = plane_of(wid);
+fn plane_of_block(wid: u32) -> vec4f {
+    let plane = wid / p.chunks;
+    return vec4f(tf[min(plane, p.planes - 1u)].xyz, f32(plane));
+}
+
+fn to_texture(wid: u32, li: u32, pf: vec4f) {
     for (var k = 0u; k < 4u; k++) {
         let t = texel(wid, li, k, pf);
         if (t.valid) {
@@ -66,13 +73,8 @@ fn affine_to_texture(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) 
     }
 }
 
-@group(0) @binding(8) var<storage, read_write> out4: array<vec4f>;
-
 // Rows of whole texels (w a multiple of 4): one vec4 store per texel.
-@compute @workgroup_size(256)
-fn affine_to_buffer4(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u, @builtin(local_invocation_index) li: u32) {
-    let wid = wg.x + wg.y * nwg.x;
-    let pf = plane_of(wid);
+fn to_buffer4(wid: u32, li: u32, pf: vec4f) {
     for (var k = 0u; k < 4u; k++) {
         let t = texel(wid, li, k, pf);
         if (t.valid) {
@@ -81,12 +83,7 @@ fn affine_to_buffer4(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) 
     }
 }
 
-@group(0) @binding(9) var<storage, read_write> out1: array<f32>;
-
-@compute @workgroup_size(256)
-fn affine_to_buffer(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u, @builtin(local_invocation_index) li: u32) {
-    let wid = wg.x + wg.y * nwg.x;
-    let pf = plane_of(wid);
+fn to_buffer(wid: u32, li: u32, pf: vec4f) {
     for (var k = 0u; k < 4u; k++) {
         let t = texel(wid, li, k, pf);
         if (t.valid) {
@@ -98,6 +95,42 @@ fn affine_to_buffer(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) n
             }
         }
     }
+}
+
+@compute @workgroup_size(256)
+fn affine_to_texture(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u, @builtin(local_invocation_index) li: u32) {
+    let wid = wg.x + wg.y * nwg.x;
+    to_texture(wid, li, plane_of(wid));
+}
+
+@compute @workgroup_size(256)
+fn affine_to_buffer4(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u, @builtin(local_invocation_index) li: u32) {
+    let wid = wg.x + wg.y * nwg.x;
+    to_buffer4(wid, li, plane_of(wid));
+}
+
+@compute @workgroup_size(256)
+fn affine_to_buffer(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u, @builtin(local_invocation_index) li: u32) {
+    let wid = wg.x + wg.y * nwg.x;
+    to_buffer(wid, li, plane_of(wid));
+}
+
+@compute @workgroup_size(256)
+fn affine_to_texture_tf(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u, @builtin(local_invocation_index) li: u32) {
+    let wid = wg.x + wg.y * nwg.x;
+    to_texture(wid, li, plane_of_block(wid));
+}
+
+@compute @workgroup_size(256)
+fn affine_to_buffer4_tf(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u, @builtin(local_invocation_index) li: u32) {
+    let wid = wg.x + wg.y * nwg.x;
+    to_buffer4(wid, li, plane_of_block(wid));
+}
+
+@compute @workgroup_size(256)
+fn affine_to_buffer_tf(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u, @builtin(local_invocation_index) li: u32) {
+    let wid = wg.x + wg.y * nwg.x;
+    to_buffer(wid, li, plane_of_block(wid));
 }
 
 //!include nn/channel_affine/factors.part.wgsl

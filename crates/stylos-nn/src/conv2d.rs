@@ -1111,7 +1111,7 @@ fn padded_texture(
 }
 
 /// Planes the fused kernels' uniform block of input factors holds (16 KiB of vec4s).
-const FUSED_PLANES: usize = 1024;
+pub(crate) const FUSED_PLANES: usize = 1024;
 
 /// The fused texture kernel (file, entry, output channels per block) that reads this conv's window
 /// straight from a feature-map texture (nn/common/conv_window.part.wgsl), where there is one: 3×3
@@ -1164,7 +1164,7 @@ fn fused_kernel(
 
 /// (m, a, b, 0) per input plane of the transform `t` for the fused kernels, in a tensor that binds as
 /// their uniform block.
-fn input_factors(b: &mut Batch, t: &ChannelAffine, shape: &[usize]) -> Result<Tensor> {
+pub(crate) fn input_factors(b: &mut Batch, t: &ChannelAffine, shape: &[usize]) -> Result<Tensor> {
     let flags = t.flags_for(shape)?;
     let (c, planes) = (shape[1], shape[0] * shape[1]);
     let out = Tensor::zeros(b.ctx(), &[FUSED_PLANES, 4], DType::F32)?;

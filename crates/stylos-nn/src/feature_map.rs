@@ -9,6 +9,7 @@ use stylos_gpu::{
     Batch, Binding, DType, GpuContext, GpuError, Grid, PooledTexture, Result, Tensor,
 };
 
+use crate::conv2d::{FUSED_PLANES, input_factors};
 use crate::instance_norm::ChannelAffine;
 use crate::params::Params;
 
@@ -164,13 +165,23 @@ pub(crate) fn affine_texture(
         ("ACT", t.act.code() as f64),
         ("RESIDUAL", residual.is_some() as u8 as f64),
     ];
+    // Up to FUSED_PLANES planes the factors are computed once, into a uniform block (the _tf entry
+    // points); past that every invocation computes its plane's from the statistics.
+    let factors = if planes <= FUSED_PLANES {
+        Some(input_factors(b, t, &x.shape)?)
+    } else {
+        None
+    };
     let placeholder = b.ctx().placeholder();
-    let [m, v, s, sh, _] = t.bindings(&placeholder).map(Binding::Tensor);
+    let [m, v, s, sh, _] = match factors {
+        Some(_) => std::array::from_fn(|_| Binding::Unused),
+        None => t.bindings(&placeholder).map(Binding::Tensor),
+    };
     // Without a residual the input stands in for it (the kernel does not read it).
     let r = Binding::Texture(residual.unwrap_or(x).view());
     let x = Binding::Texture(x.view());
-    // Each entry point binds its own output: 6 a texture, 8 vec4s, 9 scalars.
-    let (entry, bindings) = match target {
+    // Each entry point binds its own output: 6 a texture, 8 vec4s, 9 scalars; 10 the factors.
+    let (entry, mut bindings) = match target {
         Target::Texture(o) => (
             "affine_to_texture",
             vec![x, m, v, s, sh, Binding::Texture(o.view()), r],
@@ -194,9 +205,17 @@ pub(crate) fn affine_texture(
             ],
         ),
     };
+    let entry = match &factors {
+        Some(f) => {
+            bindings.resize_with(9, || Binding::Unused);
+            bindings.push(Binding::Tensor(f));
+            format!("{entry}_tf")
+        }
+        None => entry.to_string(),
+    };
     let k = b
         .ctx()
-        .kernel("nn/channel_affine_texture.wgsl", entry, &constants)?;
+        .kernel("nn/channel_affine_texture.wgsl", &entry, &constants)?;
     b.dispatch_bindings(
         &k,
         params.bytes(),
@@ -495,6 +514,71 @@ mod tests {
             assert_eq!(
                 pads, 2,
                 "padding passes from a texture (the two TF-SAME cases): {labels:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn channel_affine_of_many_planes_matches_the_cpu_reference() {
+        // Past FUSED_PLANES planes the texture affine computes each plane's factors itself (the
+        // entry points without _tf); up to it they come from one uniform block. Both, with scale,
+        // shift, statistics, an activation and a residual, into a texture and into a buffer.
+        let ctx = test_ctx();
+        let mut r = rng(17);
+        for (n, c, h, w) in [(3, 350, 2, 8), (1, 40, 3, 5)] {
+            let shape = [n, c, h, w];
+            let xv = random_vec(&mut r, n * c * h * w, 1.0);
+            let rv = random_vec(&mut r, n * c * h * w, 1.0);
+            let scale = random_vec(&mut r, c, 0.5);
+            let shift = random_vec(&mut r, c, 0.5);
+            let (mean, var) = norm_cpu::stats(&xv, n, c, false);
+            let t = |v: &[f32], s: &[usize]| Tensor::from_f32(&ctx, s, v).unwrap();
+            let mut b = Batch::new(&ctx);
+            let x = FeatureMap::Texture(texture_from_tensor(&mut b, &t(&xv, &shape)).unwrap());
+            let res = FeatureMap::Texture(texture_from_tensor(&mut b, &t(&rv, &shape)).unwrap());
+            let (mt, vt, st, bt) = (
+                t(&mean, &[n, c]),
+                t(&var, &[n, c]),
+                t(&scale, &[c]),
+                t(&shift, &[c]),
+            );
+            let affine = ChannelAffine {
+                stats: Some((&mt, &vt)),
+                scale: Some(&st),
+                shift: Some(&bt),
+                eps: 1e-5,
+                act: Activation::Relu,
+                residual: None,
+            };
+            let kept = channel_affine_map(&mut b, &x, &affine, Some(&res)).unwrap();
+            let kept = kept.to_tensor(&mut b).unwrap();
+            let direct = channel_affine_to_tensor(&mut b, &x, &affine, Some(&res)).unwrap();
+            b.submit().unwrap();
+            let normed = norm_cpu::affine(
+                &xv,
+                n,
+                c,
+                Some((&mean, &var)),
+                Some(&scale),
+                Some(&shift),
+                1e-5,
+                Activation::Relu,
+            );
+            let want: Vec<f32> = normed.iter().zip(&rv).map(|(a, b)| a + b).collect();
+            let got = ctx.read_all(&[&kept, &direct]).unwrap();
+            assert_close(
+                &got[0],
+                &want,
+                1e-5,
+                1e-5,
+                &format!("{shape:?} into a texture"),
+            );
+            assert_close(
+                &got[1],
+                &want,
+                1e-5,
+                1e-5,
+                &format!("{shape:?} into a buffer"),
             );
         }
     }
