@@ -247,7 +247,8 @@ impl<'a> Batch<'a> {
     }
 
     /// Copies rows of `src`, `bytes_per_row` apart (a multiple of 256), into the whole of
-    /// `texture`'s first level: a GPU-side copy, for showing a result without a readback.
+    /// `texture`'s first level (every layer or depth slice, `height` rows each): a GPU-side copy,
+    /// for showing a result without a readback or filling a feature-map texture.
     pub fn copy_to_texture(
         &mut self,
         src: &Tensor,
@@ -255,7 +256,7 @@ impl<'a> Batch<'a> {
         texture: &wgpu::Texture,
     ) -> Result<()> {
         let size = texture.size();
-        let needed = bytes_per_row as u64 * size.height as u64;
+        let needed = bytes_per_row as u64 * size.height as u64 * size.depth_or_array_layers as u64;
         if !bytes_per_row.is_multiple_of(256) || src.buffer().size() < needed {
             return Err(crate::GpuError::Shape(format!(
                 "a {}×{} texture copy needs rows of a multiple of 256 bytes and {needed} bytes, got rows of {bytes_per_row} and {}",

@@ -9,6 +9,8 @@ use crate::context::GpuContext;
 #[derive(Debug)]
 pub struct PooledTexture {
     pub view: wgpu::TextureView,
+    /// The texture itself, for copies into it.
+    pub texture: wgpu::Texture,
     size: [u32; 3],
 }
 
@@ -49,24 +51,28 @@ impl GpuContext {
             !release
         });
         let [width, height, depth] = size;
-        let view = self
-            .device
-            .create_texture(&wgpu::TextureDescriptor {
-                label: Some("pooled 3-D texture"),
-                size: wgpu::Extent3d {
-                    width,
-                    height,
-                    depth_or_array_layers: depth,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D3,
-                format: wgpu::TextureFormat::Rgba32Float,
-                usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::TEXTURE_BINDING,
-                view_formats: &[],
-            })
-            .create_view(&wgpu::TextureViewDescriptor::default());
-        let t = Arc::new(PooledTexture { view, size });
+        let texture = self.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("pooled 3-D texture"),
+            size: wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: depth,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D3,
+            format: wgpu::TextureFormat::Rgba32Float,
+            usage: wgpu::TextureUsages::STORAGE_BINDING
+                | wgpu::TextureUsages::TEXTURE_BINDING
+                | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let t = Arc::new(PooledTexture {
+            view,
+            texture,
+            size,
+        });
         pool.push(t.clone());
         t
     }

@@ -1224,8 +1224,24 @@ fn conv_textured(
     .next_multiple_of(4);
     let identity = InputTransform::default();
     let t = transform.unwrap_or(&identity);
+    // A buffer whose rows are whole multiples of 256 bytes is copied into a feature-map texture (a
+    // memcpy on CPU drivers) and read from there, instead of by a padding pass of lane-by-lane
+    // storage loads.
+    let staged = match x {
+        FeatureMap::Buffer(xb)
+            if t.affine.residual.is_none()
+                && (4 * s.w).is_multiple_of(256)
+                && TextureTensor::fits(ctx, [s.n, s.cin, s.h, s.w]) =>
+        {
+            Some(FeatureMap::Texture(texture_from_tensor(b, xb)?))
+        }
+        _ => None,
+    };
+    let x = staged.as_ref().unwrap_or(x);
+    // A staged input takes the padded-copy kernels: a padding pass from a texture costs less than
+    // the fused window's per-texel transform and edge selects on the wide 9×9 input rows.
     let fused = match x {
-        FeatureMap::Texture(x) if t.affine.residual.is_none() => {
+        FeatureMap::Texture(x) if t.affine.residual.is_none() && !matches!(staged, Some(_)) => {
             fused_kernel(ctx, kind, s, o, t.up(), m).map(|kernel| (x, kernel))
         }
         _ => None,
@@ -1380,6 +1396,13 @@ pub fn texture_from_tensor(b: &mut Batch, x: &Tensor) -> Result<TextureTensor> {
         )));
     };
     let t = TextureTensor::new(b.ctx(), [n, c, h, w])?;
+    // Rows of whole texels that are a multiple of 256 bytes: the layouts agree, and a copy (a
+    // memcpy on CPU drivers) replaces a pass of storage loads that lavapipe runs lane by lane.
+    let row_bytes = 4 * w as u32;
+    if row_bytes.is_multiple_of(256) {
+        b.copy_to_texture(x, row_bytes, t.texture())?;
+        return Ok(t);
+    }
     let pass = PadPass {
         c,
         h,

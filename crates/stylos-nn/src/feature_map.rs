@@ -49,6 +49,10 @@ impl TextureTensor {
         Self::new(ctx, self.shape)
     }
 
+    pub(crate) fn texture(&self) -> &wgpu::Texture {
+        &self.texture.texture
+    }
+
     pub fn view(&self) -> &wgpu::TextureView {
         &self.texture.view
     }
@@ -587,7 +591,14 @@ mod tests {
     fn texture_round_trip_keeps_every_value() {
         let ctx = test_ctx();
         let mut r = rng(5);
-        for shape in [[1, 1, 1, 1], [2, 3, 5, 7], [1, 2, 4, 8]] {
+        // The last two have rows of a multiple of 256 bytes: copied, not padded by a pass.
+        for shape in [
+            [1, 1, 1, 1],
+            [2, 3, 5, 7],
+            [1, 2, 4, 8],
+            [2, 3, 5, 64],
+            [1, 1, 2, 192],
+        ] {
             let v = random_vec(&mut r, shape.iter().product(), 10.0);
             let x = Tensor::from_f32(&ctx, &shape, &v).unwrap();
             let mut b = Batch::new(&ctx);
