@@ -20,6 +20,9 @@ pub enum Binding<'t> {
 pub struct Batch<'a> {
     ctx: &'a GpuContext,
     encoder: wgpu::CommandEncoder,
+    /// The compute pass consecutive dispatches share (without profiling): on lavapipe a pass per
+    /// dispatch costs about 30 µs more than a dispatch within one. Ended before any copy or clear.
+    pass: Option<wgpu::ComputePass<'static>>,
     queries: Option<BatchQueries>,
     dispatches: usize,
 }
@@ -52,9 +55,16 @@ impl<'a> Batch<'a> {
         Self {
             ctx,
             encoder,
+            pass: None,
             queries,
             dispatches: 0,
         }
+    }
+
+    /// The encoder, with the shared compute pass ended (for copies and clears).
+    fn encoder(&mut self) -> &mut wgpu::CommandEncoder {
+        self.pass = None;
+        &mut self.encoder
     }
 
     pub fn ctx(&self) -> &'a GpuContext {
@@ -112,7 +122,7 @@ impl<'a> Batch<'a> {
 
     /// Fills a tensor with zero bytes.
     pub fn clear(&mut self, t: &Tensor) {
-        self.encoder.clear_buffer(t.buffer(), 0, None);
+        self.encoder().clear_buffer(t.buffer(), 0, None);
     }
 
     /// As [`Batch::dispatch`], with plain buffers.
@@ -219,12 +229,29 @@ impl<'a> Batch<'a> {
             }
             _ => None,
         };
-        let mut pass = self
-            .encoder
-            .begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some(&kernel.label),
-                timestamp_writes,
-            });
+        // Timed dispatches take a pass each (the timestamps are the pass's); the others share one.
+        let mut own;
+        let pass = match timestamp_writes {
+            Some(timestamp_writes) => {
+                self.pass = None;
+                own = self
+                    .encoder
+                    .begin_compute_pass(&wgpu::ComputePassDescriptor {
+                        label: Some(&kernel.label),
+                        timestamp_writes: Some(timestamp_writes),
+                    })
+                    .forget_lifetime();
+                &mut own
+            }
+            None => self.pass.get_or_insert_with(|| {
+                self.encoder
+                    .begin_compute_pass(&wgpu::ComputePassDescriptor {
+                        label: Some("batch"),
+                        timestamp_writes: None,
+                    })
+                    .forget_lifetime()
+            }),
+        };
         pass.set_pipeline(&kernel.pipeline);
         pass.set_bind_group(0, &bind_group, &[]);
         match dispatch {
@@ -234,7 +261,6 @@ impl<'a> Batch<'a> {
             }
             Dispatch::Indirect(buffer, offset) => pass.dispatch_workgroups_indirect(buffer, offset),
         }
-        drop(pass);
         self.dispatches += 1;
         Ok(())
     }
@@ -242,7 +268,7 @@ impl<'a> Batch<'a> {
     /// Copies `src` into `dst` (whole buffers of equal size, or the smaller one).
     pub fn copy(&mut self, src: &Tensor, dst: &Tensor) {
         let size = src.buffer().size().min(dst.buffer().size());
-        self.encoder
+        self.encoder()
             .copy_buffer_to_buffer(src.buffer(), 0, dst.buffer(), 0, size);
     }
 
@@ -265,7 +291,7 @@ impl<'a> Batch<'a> {
                 src.buffer().size()
             )));
         }
-        self.encoder.copy_buffer_to_texture(
+        self.encoder().copy_buffer_to_texture(
             wgpu::TexelCopyBufferInfo {
                 buffer: src.buffer(),
                 layout: wgpu::TexelCopyBufferLayout {
@@ -293,9 +319,11 @@ impl<'a> Batch<'a> {
         let Batch {
             ctx,
             mut encoder,
+            pass,
             queries,
             ..
         } = self;
+        drop(pass);
         let Some(q) = queries.filter(|q| !q.labels.is_empty()) else {
             ctx.queue.submit([encoder.finish()]);
             return Ok(());

@@ -347,4 +347,124 @@ fn main() {
             per * 8.0 * 2.0
         );
     }
+    dispatch_overhead(&ctx);
+}
+
+/// Wall time per dispatch of a one-workgroup kernel, 200 in one submission: what a short kernel
+/// costs beyond its own work (bind group, pipeline and the driver's dispatch).
+fn dispatch_overhead(ctx: &GpuContext) {
+    let d = &ctx.device;
+    let out = d.create_buffer(&wgpu::BufferDescriptor {
+        label: None,
+        size: 256,
+        usage: wgpu::BufferUsages::STORAGE,
+        mapped_at_creation: false,
+    });
+    let m = d.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: None,
+        source: wgpu::ShaderSource::Wgsl(
+            "@group(0) @binding(0) var<storage, read_write> o: array<f32>;\n@compute @workgroup_size(64) fn main(@builtin(local_invocation_index) i: u32) { o[i] = f32(i); }".into(),
+        ),
+    });
+    let pl = d.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: None,
+        layout: None,
+        module: &m,
+        entry_point: Some("main"),
+        compilation_options: Default::default(),
+        cache: None,
+    });
+    let count = 200;
+    let one_pass = |n: usize| {
+        let t = Instant::now();
+        let mut enc = d.create_command_encoder(&Default::default());
+        let bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: None,
+            layout: &pl.get_bind_group_layout(0),
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: out.as_entire_binding(),
+            }],
+        });
+        {
+            let mut p = enc.begin_compute_pass(&Default::default());
+            p.set_pipeline(&pl);
+            p.set_bind_group(0, &bg, &[]);
+            for _ in 0..n {
+                p.dispatch_workgroups(1, 1, 1);
+            }
+        }
+        ctx.queue.submit([enc.finish()]);
+        ctx.wait_idle().unwrap();
+        t.elapsed().as_secs_f64() / n as f64 * 1e6
+    };
+    one_pass(200);
+    let mut ts: Vec<f64> = (0..5).map(|_| one_pass(200)).collect();
+    ts.sort_by(f64::total_cmp);
+    println!(
+        "dispatch of one workgroup, 200 in one compute pass: {:.1} µs each",
+        ts[2]
+    );
+    let run = |fresh_groups: bool| {
+        let t = Instant::now();
+        let mut enc = d.create_command_encoder(&Default::default());
+        let shared = d.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: None,
+            layout: &pl.get_bind_group_layout(0),
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: out.as_entire_binding(),
+            }],
+        });
+        for _ in 0..count {
+            let bg = if fresh_groups {
+                d.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: None,
+                    layout: &pl.get_bind_group_layout(0),
+                    entries: &[wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: out.as_entire_binding(),
+                    }],
+                })
+            } else {
+                shared.clone()
+            };
+            let mut p = enc.begin_compute_pass(&Default::default());
+            p.set_pipeline(&pl);
+            p.set_bind_group(0, &bg, &[]);
+            p.dispatch_workgroups(1, 1, 1);
+        }
+        ctx.queue.submit([enc.finish()]);
+        ctx.wait_idle().unwrap();
+        t.elapsed().as_secs_f64() / count as f64 * 1e6
+    };
+    // The same through a Batch (a parameter block, a bind group and an error scope per dispatch).
+    let count_t = stylos_gpu::Tensor::zeros(ctx, &[4], stylos_gpu::DType::U32).unwrap();
+    let batch = || {
+        let t = Instant::now();
+        let mut b = stylos_gpu::Batch::new(ctx);
+        for _ in 0..count {
+            b.indirect_args(&count_t, 0, 64).unwrap();
+        }
+        b.submit().unwrap();
+        ctx.wait_idle().unwrap();
+        t.elapsed().as_secs_f64() / count as f64 * 1e6
+    };
+    batch();
+    let mut ts: Vec<f64> = (0..5).map(|_| batch()).collect();
+    ts.sort_by(f64::total_cmp);
+    println!(
+        "dispatch of one workgroup through a Batch: {:.1} µs each (200 per submission)",
+        ts[2]
+    );
+    for fresh in [false, true] {
+        run(fresh);
+        let mut ts: Vec<f64> = (0..5).map(|_| run(fresh)).collect();
+        ts.sort_by(f64::total_cmp);
+        println!(
+            "dispatch of one workgroup, {} bind group: {:.1} µs each (200 per submission)",
+            if fresh { "a new" } else { "one" },
+            ts[2]
+        );
+    }
 }
