@@ -272,6 +272,37 @@ impl<'a> Batch<'a> {
             .copy_buffer_to_buffer(src.buffer(), 0, dst.buffer(), 0, size);
     }
 
+    /// Copies `bytes` bytes of `src` from byte `src_offset` into `dst` at byte `dst_offset` (all
+    /// multiples of 4, within both buffers).
+    pub fn copy_range(
+        &mut self,
+        src: &Tensor,
+        src_offset: u64,
+        dst: &Tensor,
+        dst_offset: u64,
+        bytes: u64,
+    ) -> Result<()> {
+        let aligned = [src_offset, dst_offset, bytes].iter().all(|v| v % 4 == 0);
+        if !aligned
+            || src_offset + bytes > src.buffer().size()
+            || dst_offset + bytes > dst.buffer().size()
+        {
+            return Err(crate::GpuError::Shape(format!(
+                "a copy of {bytes} bytes from {src_offset} of {} into {dst_offset} of {} bytes",
+                src.buffer().size(),
+                dst.buffer().size()
+            )));
+        }
+        self.encoder().copy_buffer_to_buffer(
+            src.buffer(),
+            src_offset,
+            dst.buffer(),
+            dst_offset,
+            bytes,
+        );
+        Ok(())
+    }
+
     /// Copies rows of `src`, `bytes_per_row` apart (a multiple of 256), into the whole of
     /// `texture`'s first level (every layer or depth slice, `height` rows each): a GPU-side copy,
     /// for showing a result without a readback or filling a feature-map texture.

@@ -55,11 +55,15 @@ impl StyleParams {
     }
 }
 
-struct Head {
-    gamma_w: Tensor,
-    gamma_b: Tensor,
-    beta_w: Tensor,
-    beta_b: Tensor,
+/// The 26 style heads as one affine map of the embedding: rows `[γ of layer 0, β of layer 0, γ of
+/// layer 1, ...]` (694 in all), so one GEMM makes every layer's parameters; each layer's γ and β are
+/// then copied out of its output. One dispatch instead of 26: on lavapipe a short dispatch costs
+/// tens of microseconds beyond its work.
+struct Heads {
+    /// `[694, 100]`.
+    weight: Tensor,
+    /// `[694]`.
+    bias: Tensor,
 }
 
 /// Content `[N, 3, H, W]` (H, W multiples of 4, at least 8) + style → stylized `[N, 3, H, W]`.
@@ -67,7 +71,7 @@ pub struct StyleTransformer {
     contract: Vec<(Tensor, Tensor)>,
     res: Vec<(Tensor, Tensor)>,
     expand: Vec<Tensor>,
-    heads: Vec<Head>,
+    heads: Heads,
 }
 
 impl StyleTransformer {
@@ -99,20 +103,25 @@ impl StyleTransformer {
             l.conv("transform.expand2", [3, 3, 16, 8])?,
             l.conv("transform.expand3", [9, 9, 8, 3])?,
         ];
-        let mut heads = Vec::new();
+        let (mut weight, mut bias) = (Vec::new(), Vec::new());
         for (layer, c) in NORMED {
-            let head = |which: &str| -> Result<(Tensor, Tensor)> {
+            for which in ["gamma", "beta"] {
                 let name = format!("transform.style.{layer}.{which}");
-                Ok((l.matrix(&name, EMBEDDING_DIM, c)?, l.bias(&name, c)?))
-            };
-            let ((gamma_w, gamma_b), (beta_w, beta_b)) = (head("gamma")?, head("beta")?);
-            heads.push(Head {
-                gamma_w,
-                gamma_b,
-                beta_w,
-                beta_b,
-            });
+                // HWIO [1, 1, 100, C]: column j of the 100 × C matrix is output j's row.
+                let w = l.hwio(&name, [1, 1, EMBEDDING_DIM, c])?;
+                weight.extend(
+                    (0..c)
+                        .flat_map(|j| (0..EMBEDDING_DIM).map(move |k| (k, j)))
+                        .map(|(k, j)| w[k * c + j]),
+                );
+                bias.extend(l.bias_values(&name, c)?);
+            }
         }
+        let rows = bias.len();
+        let heads = Heads {
+            weight: Tensor::from_f32(ctx, &[rows, EMBEDDING_DIM], &weight)?,
+            bias: Tensor::from_f32(ctx, &[rows], &bias)?,
+        };
         Ok(Self {
             contract,
             res,
@@ -129,21 +138,32 @@ impl StyleTransformer {
                 v.shape()
             )));
         };
+        let all = linear(
+            b,
+            v,
+            &self.heads.weight,
+            LinearOptions {
+                bias: Some(&self.heads.bias),
+                ..Default::default()
+            },
+        )?;
+        let rows = all.shape()[1];
+        // Each style's row of `all` holds every layer's γ then β; copy each out as [S, C].
         let mut layers = Vec::new();
-        for h in &self.heads {
-            let mut affine = |w, bias| {
-                linear(
-                    b,
-                    v,
-                    w,
-                    LinearOptions {
-                        bias: Some(bias),
-                        ..Default::default()
-                    },
-                )
-            };
-            let gamma = affine(&h.gamma_w, &h.gamma_b)?;
-            let beta = affine(&h.beta_w, &h.beta_b)?;
+        let mut col = 0;
+        for (_, c) in NORMED {
+            let mut pair = Vec::new();
+            for _ in 0..2 {
+                let t = Tensor::zeros(b.ctx(), &[styles, c], stylos_gpu::DType::F32)?;
+                for s in 0..styles {
+                    let at = |row: usize, col: usize| ((row * rows + col) * 4) as u64;
+                    b.copy_range(&all, at(s, col), &t, (s * c * 4) as u64, (c * 4) as u64)?;
+                }
+                col += c;
+                pair.push(t);
+            }
+            let beta = pair.pop().expect("two tensors");
+            let gamma = pair.pop().expect("two tensors");
             layers.push((gamma, beta));
         }
         Ok(StyleParams { styles, layers })

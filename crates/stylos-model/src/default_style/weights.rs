@@ -91,8 +91,16 @@ impl Layers<'_> {
 
     /// `<layer>.b`, `[c]`.
     pub fn bias(&self, layer: &str, c: usize) -> Result<Tensor> {
-        let (_, v) = self.file.f32(&format!("{layer}.b"), Some(&[c]))?;
-        Ok(Tensor::from_f32(self.ctx, &[c], &v)?)
+        Ok(Tensor::from_f32(
+            self.ctx,
+            &[c],
+            &self.bias_values(layer, c)?,
+        )?)
+    }
+
+    /// The values of `<layer>.b`, `[c]`.
+    pub fn bias_values(&self, layer: &str, c: usize) -> Result<Vec<f32>> {
+        Ok(self.file.f32(&format!("{layer}.b"), Some(&[c]))?.1)
     }
 
     /// A `[rows, c]` f32 table uploaded transposed, `[c, rows]` (a linear weight for mixing rows).
