@@ -1270,10 +1270,13 @@ fn conv_textured(
     // input factors bound after the output; the others read a padded copy made per chunk of images.
     let (conv, window_bindings, source, chunk) = match fused {
         Some((x, (file, entry, _))) => {
+            // The right edge falls on a texel boundary (see conv_window.part.wgsl).
+            let aligned = t.up() == 1 && s.w.is_multiple_of(4) && s.w >= 8;
             let constants = [
                 act[0],
                 ("ACT_IN", t.affine.act.code() as f64),
                 ("UP", t.up().trailing_zeros() as f64),
+                ("ALIGNED", aligned as u8 as f64),
             ];
             let factors = input_factors(b, &t.affine, x.shape())?;
             let geometry = Params::new()

@@ -295,7 +295,7 @@ mod tests {
             padding: Padding::new(0, 1, 0, 1),
             ..Conv2dOptions::new(stride, 0)
         };
-        let cases: [Case; 12] = [
+        let cases: [Case; 15] = [
             (
                 [2, 8, 16, 30],
                 8,
@@ -371,6 +371,32 @@ mod tests {
                 Conv2dOptions::new(1, 1),
                 2,
                 Activation::None,
+            ),
+            // Rows of whole texels (the windows' aligned right edges): 3×3 with 8 and 16 channels per
+            // block, and stride 2 with zero padding.
+            (
+                [1, 8, 16, 32],
+                8,
+                3,
+                Conv2dOptions::new(1, 1).with_mode(rf),
+                1,
+                Activation::Relu,
+            ),
+            (
+                [1, 16, 8, 32],
+                16,
+                3,
+                Conv2dOptions::new(1, 1).with_mode(rf),
+                1,
+                Activation::None,
+            ),
+            (
+                [1, 8, 16, 24],
+                16,
+                3,
+                Conv2dOptions::new(2, 1),
+                1,
+                Activation::Relu,
             ),
             // Four output channels of a 9×9 (three take their own entry), zero padding.
             (

@@ -17,6 +17,10 @@ struct Source {
 // The input's activation and log2 of its upsampling, as pipeline constants.
 override ACT_IN: u32 = 0u;
 override UP: u32 = 0u;
+// Set for inputs that are not upsampled and whose rows are a whole number of texels, at least two:
+// the right edge is then a texel boundary, and its padding is fixed on the one texel past it
+// instead of by per-column compares and selects on every texel of every window.
+override ALIGNED: bool = false;
 
 // The texture row of padded row yp (clamped), and 0 in y where it is a zero-padding row.
 fn src_row(yp: i32) -> vec2i {
@@ -33,6 +37,15 @@ fn src_texel(x4: i32, row: vec2i, plane: i32, f: vec4f) -> vec4f {
     let v = fma(textureLoad(xt, vec3i(clamp(x4, 0, src.w4 - 1), row.x, plane)) - vec4f(f.x), vec4f(f.y), vec4f(f.z));
     let y = vec4f(activate(v.x, ACT_IN), activate(v.y, ACT_IN), activate(v.z, ACT_IN), activate(v.w, ACT_IN));
     return select(vec4f(0.0), y, row.y != 0);
+}
+
+// Pad 1, right edge, ALIGNED: source texel s at texel index x4 (prev the one before it) past the
+// row's end holds column w in x, which is column w − 2 (reflect) or zero. Its other columns feed
+// no output.
+fn fix_edge1(s: vec4f, prev: vec4f, x4: i32) -> vec4f {
+    var r = s;
+    r.x = select(s.x, select(0.0, prev.z, src.reflect != 0u), 4 * x4 >= src.w);
+    return r;
 }
 
 // Pad 1, right edge: the window texel v (columns col0 .. col0 + 3, prev the texel before it) with
@@ -58,6 +71,17 @@ fn window12(tx: i32, yp: i32, plane: i32) -> Window12 {
     let f = tf[plane];
     let row = src_row(yp);
     var w: Window12;
+    let col0 = 4 * tx - 1;
+    if (ALIGNED) {
+        let s0 = src_texel(tx - 1, row, plane, f);
+        let s1 = fix_edge1(src_texel(tx, row, plane, f), s0, tx);
+        let s2 = fix_edge1(src_texel(tx + 1, row, plane, f), s1, tx + 1);
+        let s3 = fix_edge1(src_texel(tx + 2, row, plane, f), s2, tx + 2);
+        w.a = left1(vec4f(s0.w, s1.xyz), col0);
+        w.b = vec4f(s1.w, s2.xyz);
+        w.c = vec4f(s2.w, s3.xyz);
+        return w;
+    }
     if (UP == 0u) {
         let s0 = src_texel(tx - 1, row, plane, f);
         let s1 = src_texel(tx, row, plane, f);
@@ -75,7 +99,6 @@ fn window12(tx: i32, yp: i32, plane: i32) -> Window12 {
         w.b = vec4f(s1.y, s1.z, s1.z, s1.w);
         w.c = vec4f(s1.w, s2.x, s2.x, s2.y);
     }
-    let col0 = 4 * tx - 1;
     w.c = edge1(w.c, w.b, col0 + 8);
     w.b = edge1(w.b, w.a, col0 + 4);
     w.a = left1(edge1(w.a, vec4f(0.0), col0), col0);
@@ -88,6 +111,22 @@ struct Window20 { a: vec4f, b: vec4f, c: vec4f, d: vec4f, e: vec4f }
 fn window20(tx: i32, yp: i32, plane: i32) -> Window20 {
     let f = tf[plane];
     let row = src_row(yp);
+    let col0 = 4 * tx - 1;
+    var w: Window20;
+    if (ALIGNED) {
+        let s0 = src_texel(tx - 1, row, plane, f);
+        let s1 = fix_edge1(src_texel(tx, row, plane, f), s0, tx);
+        let s2 = fix_edge1(src_texel(tx + 1, row, plane, f), s1, tx + 1);
+        let s3 = fix_edge1(src_texel(tx + 2, row, plane, f), s2, tx + 2);
+        let s4 = fix_edge1(src_texel(tx + 3, row, plane, f), s3, tx + 3);
+        let s5 = fix_edge1(src_texel(tx + 4, row, plane, f), s4, tx + 4);
+        w.a = left1(vec4f(s0.w, s1.xyz), col0);
+        w.b = vec4f(s1.w, s2.xyz);
+        w.c = vec4f(s2.w, s3.xyz);
+        w.d = vec4f(s3.w, s4.xyz);
+        w.e = vec4f(s4.w, s5.xyz);
+        return w;
+    }
     let s0 = src_texel(tx - 1, row, plane, f);
     let s1 = src_texel(tx, row, plane, f);
     let s2 = src_texel(tx + 1, row, plane, f);
@@ -99,8 +138,6 @@ fn window20(tx: i32, yp: i32, plane: i32) -> Window20 {
     let c = vec4f(s2.w, s3.xyz);
     let d = vec4f(s3.w, s4.xyz);
     let e = vec4f(s4.w, s5.xyz);
-    let col0 = 4 * tx - 1;
-    var w: Window20;
     w.e = edge1(e, d, col0 + 16);
     w.d = edge1(d, c, col0 + 12);
     w.c = edge1(c, b, col0 + 8);
@@ -112,6 +149,11 @@ fn window20(tx: i32, yp: i32, plane: i32) -> Window20 {
 // Pad 4 (the 9×9 kernels), right edge: texel v at columns col0 .. col0 + 3 (p1, p2 the two texels
 // before it) with columns w .. w + 3 replaced by w − 2 .. w − 5 (reflect) or zeros.
 fn edge4(v: vec4f, p1: vec4f, p2: vec4f, col0: i32) -> vec4f {
+    if (ALIGNED) {
+        // The texel past the end is columns w .. w + 3; those after it feed no output.
+        let fixed = select(vec4f(0.0), vec4f(p1.z, p1.y, p1.x, p2.w), src.reflect != 0u);
+        return select(v, fixed, col0 >= src.w);
+    }
     let cols = vec4i(col0) + vec4i(0, 1, 2, 3);
     // Column w + d reads the value 2·(d + 1) columns to its left.
     var r = select(v, vec4f(p1.z, p1.w, v.x, v.y), cols == vec4i(src.w));
