@@ -40,8 +40,9 @@ fn texel(wid: u32, li: u32, k: u32, pf: vec4f) -> Texel {
     if (!t.valid) {
         return t;
     }
-    t.x4 = i % w4;
-    t.y = i / w4;
+    let yx = divmod(i, w4);
+    t.x4 = yx.y;
+    t.y = yx.x;
     let f = pf.xyz;
     let at = vec3i(i32(t.x4), i32(t.y), i32(t.plane));
     let v = fma(textureLoad(x, at) - vec4f(f.x), vec4f(f.y), vec4f(f.z));
@@ -134,4 +135,5 @@ fn affine_to_buffer_tf(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups
 }
 
 //!include nn/channel_affine/factors.part.wgsl
+//!include nn/common/divmod.wgsl
 //!include nn/common/activation.wgsl

@@ -28,16 +28,25 @@ fn stats_texture(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg:
     let shift = vec4f(probe / 8.0);
     var s1 = vec4f(0.0);
     var s2 = vec4f(0.0);
+    // Texel i = y·w4 + x4 of lane li, stepping by LANES: (x4, y) advance by (step % w4, step / w4)
+    // with one wrap, so the loop divides nothing (lavapipe divides integers one lane at a time).
+    let start = divmod(li, w4);
+    let step = divmod(LANES, w4);
     for (var s = 0u; s < sp.segs; s++) {
         let plane = i32(gi + s * sp.c);
+        var x4 = start.y;
+        var y = start.x;
         for (var i = li; i < texels; i += LANES) {
-            let x4 = i % w4;
-            let y = i / w4;
             // Columns past w hold nothing.
             let keep = vec4u(4u * x4) + vec4u(0u, 1u, 2u, 3u) < vec4u(sp.w);
             let d = select(vec4f(0.0), textureLoad(sx, vec3i(i32(x4), i32(y), plane)) - shift, keep);
             s1 += d;
             s2 = fma(d, d, s2);
+            x4 += step.y;
+            y += step.x;
+            let wrap = x4 >= w4;
+            x4 = select(x4, x4 - w4, wrap);
+            y += select(0u, 1u, wrap);
         }
     }
     let t1 = subgroupAdd(s1.x + s1.y + s1.z + s1.w);
@@ -49,3 +58,5 @@ fn stats_texture(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg:
         var_out[gi] = max(t2 / count - m * m, 0.0);
     }
 }
+
+//!include nn/common/divmod.wgsl
