@@ -1241,7 +1241,7 @@ fn conv_textured(
     // A staged input takes the padded-copy kernels: a padding pass from a texture costs less than
     // the fused window's per-texel transform and edge selects on the wide 9×9 input rows.
     let fused = match x {
-        FeatureMap::Texture(x) if t.affine.residual.is_none() && !matches!(staged, Some(_)) => {
+        FeatureMap::Texture(x) if t.affine.residual.is_none() && staged.is_none() => {
             fused_kernel(ctx, kind, s, o, t.up(), m).map(|kernel| (x, kernel))
         }
         _ => None,
