@@ -19,10 +19,11 @@ pub enum Binding<'t> {
 /// Many dispatches recorded into one command buffer and submitted together.
 pub struct Batch<'a> {
     ctx: &'a GpuContext,
-    encoder: wgpu::CommandEncoder,
     /// The compute pass consecutive dispatches share (without profiling): on lavapipe a pass per
-    /// dispatch costs about 30 µs more than a dispatch within one. Ended before any copy or clear.
+    /// dispatch costs about 30 µs more than a dispatch within one. Ended before any copy or clear,
+    /// and declared before the encoder so that a batch dropped unsubmitted ends it first.
     pass: Option<wgpu::ComputePass<'static>>,
+    encoder: wgpu::CommandEncoder,
     queries: Option<BatchQueries>,
     dispatches: usize,
 }

@@ -119,3 +119,61 @@ fn a_wrong_binding_list_is_an_error_not_a_panic() {
         .unwrap_err();
     assert!(matches!(err, GpuError::Validation(_)), "{err}");
 }
+
+#[test]
+fn dispatches_and_copies_interleave_and_an_unsubmitted_batch_drops_cleanly() {
+    // Dispatches share a compute pass that every copy ends: fill, copy, fill again, copy again.
+    let ctx = ctx();
+    let fill = ctx.kernel("gpu/fill.wgsl", "fill", &[]).unwrap();
+    let n = 100u32;
+    let (a, b, c) = (
+        Tensor::zeros(&ctx, &[n as usize], DType::U32).unwrap(),
+        Tensor::zeros(&ctx, &[n as usize], DType::U32).unwrap(),
+        Tensor::zeros(&ctx, &[n as usize], DType::U32).unwrap(),
+    );
+    let mut batch = Batch::new(&ctx);
+    let params = [n, 0, 0, 0];
+    batch
+        .dispatch(
+            &fill,
+            bytemuck::bytes_of(&params),
+            &[&a],
+            Grid::xyz(2, 1, 1),
+        )
+        .unwrap();
+    batch.copy(&a, &b);
+    batch
+        .dispatch(
+            &fill,
+            bytemuck::bytes_of(&params),
+            &[&c],
+            Grid::xyz(2, 1, 1),
+        )
+        .unwrap();
+    batch.copy_range(&c, 8, &a, 0, 16).unwrap();
+    assert!(
+        batch.copy_range(&c, 2, &a, 0, 16).is_err(),
+        "unaligned copy"
+    );
+    batch.submit().unwrap();
+    let want: Vec<u32> = (0..n).collect();
+    assert_eq!(b.to_u32_vec(&ctx).unwrap(), want);
+    let got = a.to_u32_vec(&ctx).unwrap();
+    assert_eq!(&got[..4], &[2, 3, 4, 5]);
+    assert_eq!(&got[4..], &want[4..]);
+    // A batch with an open pass, dropped without submitting, leaves the device usable.
+    let mut dropped = Batch::new(&ctx);
+    dropped
+        .dispatch(
+            &fill,
+            bytemuck::bytes_of(&params),
+            &[&a],
+            Grid::xyz(2, 1, 1),
+        )
+        .unwrap();
+    drop(dropped);
+    let mut again = Batch::new(&ctx);
+    again.copy(&b, &c);
+    again.submit().unwrap();
+    assert_eq!(c.to_u32_vec(&ctx).unwrap(), want);
+}
