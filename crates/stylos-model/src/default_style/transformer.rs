@@ -107,13 +107,7 @@ impl StyleTransformer {
         for (layer, c) in NORMED {
             for which in ["gamma", "beta"] {
                 let name = format!("transform.style.{layer}.{which}");
-                // HWIO [1, 1, 100, C]: column j of the 100 × C matrix is output j's row.
-                let w = l.hwio(&name, [1, 1, EMBEDDING_DIM, c])?;
-                weight.extend(
-                    (0..c)
-                        .flat_map(|j| (0..EMBEDDING_DIM).map(move |k| (k, j)))
-                        .map(|(k, j)| w[k * c + j]),
-                );
+                weight.extend(l.oihw(&name, [1, 1, EMBEDDING_DIM, c])?);
                 bias.extend(l.bias_values(&name, c)?);
             }
         }

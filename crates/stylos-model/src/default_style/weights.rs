@@ -67,6 +67,14 @@ impl Layers<'_> {
 
     /// A conv weight uploaded as OIHW `[cout, cin_g, kh, kw]`.
     pub fn conv(&self, layer: &str, hwio: [usize; 4]) -> Result<Tensor> {
+        let [kh, kw, cin, cout] = hwio;
+        let oihw = self.oihw(layer, hwio)?;
+        Ok(Tensor::from_f32(self.ctx, &[cout, cin, kh, kw], &oihw)?)
+    }
+
+    /// The values of `<layer>.w` (stored HWIO, `hwio` its shape) in OIHW order; for a 1×1 conv on a
+    /// vector (`[1, 1, k, n]`) that is the row-major linear weight `[n, k]`.
+    pub fn oihw(&self, layer: &str, hwio: [usize; 4]) -> Result<Vec<f32>> {
         let v = self.hwio(layer, hwio)?;
         let [kh, kw, cin, cout] = hwio;
         let mut oihw = vec![0.0f32; v.len()];
@@ -80,7 +88,7 @@ impl Layers<'_> {
                 }
             }
         }
-        Ok(Tensor::from_f32(self.ctx, &[cout, cin, kh, kw], &oihw)?)
+        Ok(oihw)
     }
 
     /// A 1×1 conv on a vector (`[1, 1, k, n]` HWIO) uploaded as a linear weight `[n, k]`.
