@@ -1224,13 +1224,12 @@ fn conv_textured(
     .next_multiple_of(4);
     let identity = InputTransform::default();
     let t = transform.unwrap_or(&identity);
-    // A buffer whose rows are whole multiples of 256 bytes is copied into a feature-map texture (a
-    // memcpy on CPU drivers) and read from there, instead of by a padding pass of lane-by-lane
-    // storage loads.
+    // A buffer whose rows copy straight into a feature-map texture (a memcpy on CPU drivers) is
+    // read from such a copy, instead of by a padding pass of lane-by-lane storage loads.
     let staged = match x {
         FeatureMap::Buffer(xb)
             if t.affine.residual.is_none()
-                && (4 * s.w).is_multiple_of(256)
+                && rows_copy_into_texture(s.w)
                 && TextureTensor::fits(ctx, [s.n, s.cin, s.h, s.w]) =>
         {
             Some(FeatureMap::Texture(texture_from_tensor(b, xb)?))
@@ -1388,8 +1387,15 @@ enum ConvSource<'a> {
     Padded(std::sync::Arc<stylos_gpu::PooledTexture>),
 }
 
-/// `x` `[N, C, H, W]` (f32) copied into a feature-map texture: the texture padding pass with no
-/// padding.
+/// Whether rows of `w` f32 values copy straight into a feature-map texture: whole texels whose rows
+/// are a multiple of 256 bytes (the buffer-to-texture copy's row alignment), so the layouts agree and
+/// a copy (a memcpy on CPU drivers) replaces a pass of storage loads that lavapipe runs lane by lane.
+fn rows_copy_into_texture(w: usize) -> bool {
+    (4 * w).is_multiple_of(256)
+}
+
+/// `x` `[N, C, H, W]` (f32) copied into a feature-map texture: by a buffer-to-texture copy where its
+/// rows allow one ([`rows_copy_into_texture`]), else by the texture padding pass with no padding.
 pub fn texture_from_tensor(b: &mut Batch, x: &Tensor) -> Result<TextureTensor> {
     x.expect_dtype(DType::F32, "feature map")?;
     let &[n, c, h, w] = x.shape() else {
@@ -1399,11 +1405,8 @@ pub fn texture_from_tensor(b: &mut Batch, x: &Tensor) -> Result<TextureTensor> {
         )));
     };
     let t = TextureTensor::new(b.ctx(), [n, c, h, w])?;
-    // Rows of whole texels that are a multiple of 256 bytes: the layouts agree, and a copy (a
-    // memcpy on CPU drivers) replaces a pass of storage loads that lavapipe runs lane by lane.
-    let row_bytes = 4 * w as u32;
-    if row_bytes.is_multiple_of(256) {
-        b.copy_to_texture(x, row_bytes, t.texture())?;
+    if rows_copy_into_texture(w) {
+        b.copy_to_texture(x, 4 * w as u32, t.texture())?;
         return Ok(t);
     }
     let pass = PadPass {
