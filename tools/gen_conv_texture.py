@@ -300,28 +300,30 @@ FUSED_NOTE = [
 ]
 
 
-def fused(out: str, entry: str) -> str:
-    """The texture variant `out` reading its window through conv_window.part.wgsl."""
+def fused(out: str, entry: str | None) -> str:
+    """The texture variant `out` reading its window through conv_window.part.wgsl (its entry point
+    `entry`_texture renamed, where given)."""
     lines = out.split("\n")
     n = next(i for i, line in enumerate(lines) if not line.startswith("//"))
     out = "\n".join(lines[:n] + FUSED_NOTE + lines[n:])
-    assert f"fn {entry}_texture(" in out
-    out = out.replace(f"fn {entry}_texture(", f"fn {entry}_fused(")
+    if entry is not None:
+        assert f"fn {entry}_texture(" in out
+        out = out.replace(f"fn {entry}_texture(", f"fn {entry}_fused(")
     return out + "//!include nn/common/conv_window.part.wgsl\n"
 
 
-def fused3x3_entry(m: int, unroll: int = 1) -> str:
-    """A fused 3x3 entry point for M = `m` output channels (a multiple of 4) x 2 rows x 8 pixels per
-    invocation, written out directly in the same shape as the M = 8 entry derived from the texture
-    variant: the window is fetched and transformed once per input channel for all M channels, so more
-    channels per invocation spend a smaller share of the time on it. Packed weights
+def fused3x3_entry(m: int, unroll: int = 1, name: str | None = None) -> str:
+    """A fused 3x3 entry point (`name`, by default conv3x3_m<m>_fused) for M = `m` output channels (a
+    multiple of 4) x 2 rows x 8 pixels per invocation, the texture variant's arithmetic with its window
+    from window12: the window is fetched and transformed once per input channel for all M channels,
+    so more channels per invocation spend a smaller share of the time on it. Packed weights
     [cout/M][cin][9][M]: each tap's M weights are M/4 vec4s, vec4 k of an input channel loaded by lane
     k % 8 of load k / 8. With `unroll` = 2 each loop iteration takes two input channels (cin must be
     even): lavapipe stores every accumulator under the loop's mask once per iteration (a load, a blend
     and a store), so two channels per iteration halve that."""
     mv = m // 4
     per_cin = 9 * mv
-    name = f"conv3x3_m{m}_fused"
+    name = name or f"conv3x3_m{m}_fused"
     lines = [
         "@compute @workgroup_size(64)",
         f"fn {name}(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u, "
@@ -407,17 +409,21 @@ def fused3x3_entry(m: int, unroll: int = 1) -> str:
 
 
 def tiled3x3_fused() -> str:
+    """The texture variant's parameters, bindings and stores with two fused entries written by
+    fused3x3_entry: 8 channels per invocation, and the wide one (16, two input channels per loop
+    iteration)."""
     out = tiled3x3()
-    for r in range(4):
-        old = "".join(f"        let r{r}_{c} = textureLoad(xt, vec3i(tx + {c}, ty + {r}, layer));\n" for c in range(3))
-        new = f"        let q{r} = window12(tx, ty + {r}, layer);\n" + "".join(
-            f"        let r{r}_{c} = q{r}.{'abc'[c]};\n" for c in range(3))
-        assert old in out, old
-        out = out.replace(old, new)
-    assert "textureLoad" not in out
-    head, tail = out.split("\n//!include", 1)
-    out = head + "\n\n// Wide variant: 16 output channels per invocation (layers of 16 or more channels).\n" + fused3x3_entry(16, unroll=2) + "\n//!include" + tail
-    return fused(out, "conv3x3")
+    start = out.index("@compute @workgroup_size(64)\nfn conv3x3_texture(")
+    end = out.index("\n}\n", start) + 3
+    const_m = "const M: u32 = 8u;\n"
+    assert out.count(const_m) == 1
+    head = out[:start].replace(const_m, "")
+    entries = (
+        fused3x3_entry(8, name="conv3x3_fused")
+        + "\n// Wide variant: 16 output channels per invocation (layers of 16 or more channels).\n"
+        + fused3x3_entry(16, unroll=2)
+    )
+    return fused(head + entries + out[end:], None)
 
 
 def stride2_fused() -> str:

@@ -28,7 +28,6 @@ override ACT: u32 = 0u;
 @group(0) @binding(3) var<storage, read> bias: array<f32>;
 @group(0) @binding(4) var out: texture_storage_3d<rgba32float, write>;
 
-const M: u32 = 8u;
 const R: u32 = 2u;
 const WG: u32 = 64u;
 
@@ -84,7 +83,7 @@ fn conv3x3_fused(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg:
     var layer = i32(n * p.cin);
     let ty = i32(oy0);
     let tx = i32(xq);
-    var wi = wk.blk * p.cin * 9u * 2u;
+    var wi = wk.blk * p.cin * 18u;
     for (var ci = 0u; ci < p.cin; ci++) {
         let q0 = window12(tx, ty + 0, layer);
         let r0_0 = q0.a;
@@ -104,7 +103,7 @@ fn conv3x3_fused(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg:
         let r3_2 = q3.c;
         let g0 = wf[wi + 0u + lane % 8u];
         let g1 = wf[wi + 8u + lane % 8u];
-        let g2 = wf[wi + 16u + lane % 8u];
+        let g2 = wf[wi + 16u + lane % 2u];
         let w0_t0 = vec4f(subgroupBroadcast(g0.x, 0u), subgroupBroadcast(g0.y, 0u), subgroupBroadcast(g0.z, 0u), subgroupBroadcast(g0.w, 0u));
         let w1_t0 = vec4f(subgroupBroadcast(g0.x, 1u), subgroupBroadcast(g0.y, 1u), subgroupBroadcast(g0.z, 1u), subgroupBroadcast(g0.w, 1u));
         let v0_0_t0 = r0_0;
@@ -454,8 +453,8 @@ fn conv3x3_fused(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg:
         return;
     }
     let x0 = xq * 4u;
-    if (cob * M + 0u < p.cout) {
-        let co = cob * M + 0u;
+    if (cob * 8u + 0u < p.cout) {
+        let co = cob * 8u + 0u;
         let b = select(0.0, bias[co], p.has_bias != 0u);
         let plane = i32((p.n0 + n) * p.cout + co);
         if (oy0 + 0u < p.ho) {
@@ -469,8 +468,8 @@ fn conv3x3_fused(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg:
             store4(rb, x0 + 4u, a0_1_1, b);
         }
     }
-    if (cob * M + 1u < p.cout) {
-        let co = cob * M + 1u;
+    if (cob * 8u + 1u < p.cout) {
+        let co = cob * 8u + 1u;
         let b = select(0.0, bias[co], p.has_bias != 0u);
         let plane = i32((p.n0 + n) * p.cout + co);
         if (oy0 + 0u < p.ho) {
@@ -484,8 +483,8 @@ fn conv3x3_fused(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg:
             store4(rb, x0 + 4u, a1_1_1, b);
         }
     }
-    if (cob * M + 2u < p.cout) {
-        let co = cob * M + 2u;
+    if (cob * 8u + 2u < p.cout) {
+        let co = cob * 8u + 2u;
         let b = select(0.0, bias[co], p.has_bias != 0u);
         let plane = i32((p.n0 + n) * p.cout + co);
         if (oy0 + 0u < p.ho) {
@@ -499,8 +498,8 @@ fn conv3x3_fused(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg:
             store4(rb, x0 + 4u, a2_1_1, b);
         }
     }
-    if (cob * M + 3u < p.cout) {
-        let co = cob * M + 3u;
+    if (cob * 8u + 3u < p.cout) {
+        let co = cob * 8u + 3u;
         let b = select(0.0, bias[co], p.has_bias != 0u);
         let plane = i32((p.n0 + n) * p.cout + co);
         if (oy0 + 0u < p.ho) {
@@ -514,8 +513,8 @@ fn conv3x3_fused(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg:
             store4(rb, x0 + 4u, a3_1_1, b);
         }
     }
-    if (cob * M + 4u < p.cout) {
-        let co = cob * M + 4u;
+    if (cob * 8u + 4u < p.cout) {
+        let co = cob * 8u + 4u;
         let b = select(0.0, bias[co], p.has_bias != 0u);
         let plane = i32((p.n0 + n) * p.cout + co);
         if (oy0 + 0u < p.ho) {
@@ -529,8 +528,8 @@ fn conv3x3_fused(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg:
             store4(rb, x0 + 4u, a4_1_1, b);
         }
     }
-    if (cob * M + 5u < p.cout) {
-        let co = cob * M + 5u;
+    if (cob * 8u + 5u < p.cout) {
+        let co = cob * 8u + 5u;
         let b = select(0.0, bias[co], p.has_bias != 0u);
         let plane = i32((p.n0 + n) * p.cout + co);
         if (oy0 + 0u < p.ho) {
@@ -544,8 +543,8 @@ fn conv3x3_fused(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg:
             store4(rb, x0 + 4u, a5_1_1, b);
         }
     }
-    if (cob * M + 6u < p.cout) {
-        let co = cob * M + 6u;
+    if (cob * 8u + 6u < p.cout) {
+        let co = cob * 8u + 6u;
         let b = select(0.0, bias[co], p.has_bias != 0u);
         let plane = i32((p.n0 + n) * p.cout + co);
         if (oy0 + 0u < p.ho) {
@@ -559,8 +558,8 @@ fn conv3x3_fused(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg:
             store4(rb, x0 + 4u, a6_1_1, b);
         }
     }
-    if (cob * M + 7u < p.cout) {
-        let co = cob * M + 7u;
+    if (cob * 8u + 7u < p.cout) {
+        let co = cob * 8u + 7u;
         let b = select(0.0, bias[co], p.has_bias != 0u);
         let plane = i32((p.n0 + n) * p.cout + co);
         if (oy0 + 0u < p.ho) {
@@ -575,7 +574,6 @@ fn conv3x3_fused(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg:
         }
     }
 }
-
 
 // Wide variant: 16 output channels per invocation (layers of 16 or more channels).
 @compute @workgroup_size(64)
