@@ -39,12 +39,12 @@ fn src_texel(x4: i32, row: vec2i, plane: i32, f: vec4f) -> vec4f {
     return select(vec4f(0.0), y, row.y != 0);
 }
 
-// Pad 1, right edge, ALIGNED: source texel s at texel index x4 (prev the one before it) past the
-// row's end holds column w in x, which is column w − 2 (reflect) or zero. Its other columns feed
-// no output.
+// Pad 1, right edge, ALIGNED (otherwise `s` as it is): source texel s at texel index x4 (prev the one
+// before it) past the row's end holds column w in x, which is column w − 2 (reflect) or zero. Its
+// other columns feed no output.
 fn fix_edge1(s: vec4f, prev: vec4f, x4: i32) -> vec4f {
     var r = s;
-    r.x = select(s.x, select(0.0, prev.z, src.reflect != 0u), 4 * x4 >= src.w);
+    r.x = select(s.x, select(0.0, prev.z, src.reflect != 0u), ALIGNED && 4 * x4 >= src.w);
     return r;
 }
 
@@ -72,21 +72,11 @@ fn window12(tx: i32, yp: i32, plane: i32) -> Window12 {
     let row = src_row(yp);
     var w: Window12;
     let col0 = 4 * tx - 1;
-    if (ALIGNED) {
+    if (UP == 0u) {
         let s0 = src_texel(tx - 1, row, plane, f);
         let s1 = fix_edge1(src_texel(tx, row, plane, f), s0, tx);
         let s2 = fix_edge1(src_texel(tx + 1, row, plane, f), s1, tx + 1);
         let s3 = fix_edge1(src_texel(tx + 2, row, plane, f), s2, tx + 2);
-        w.a = left1(vec4f(s0.w, s1.xyz), col0);
-        w.b = vec4f(s1.w, s2.xyz);
-        w.c = vec4f(s2.w, s3.xyz);
-        return w;
-    }
-    if (UP == 0u) {
-        let s0 = src_texel(tx - 1, row, plane, f);
-        let s1 = src_texel(tx, row, plane, f);
-        let s2 = src_texel(tx + 1, row, plane, f);
-        let s3 = src_texel(tx + 2, row, plane, f);
         w.a = vec4f(s0.w, s1.xyz);
         w.b = vec4f(s1.w, s2.xyz);
         w.c = vec4f(s2.w, s3.xyz);
@@ -99,9 +89,13 @@ fn window12(tx: i32, yp: i32, plane: i32) -> Window12 {
         w.b = vec4f(s1.y, s1.z, s1.z, s1.w);
         w.c = vec4f(s1.w, s2.x, s2.x, s2.y);
     }
-    w.c = edge1(w.c, w.b, col0 + 8);
-    w.b = edge1(w.b, w.a, col0 + 4);
-    w.a = left1(edge1(w.a, vec4f(0.0), col0), col0);
+    // Aligned rows had their right edge fixed on the source texels.
+    if (!ALIGNED) {
+        w.c = edge1(w.c, w.b, col0 + 8);
+        w.b = edge1(w.b, w.a, col0 + 4);
+        w.a = edge1(w.a, vec4f(0.0), col0);
+    }
+    w.a = left1(w.a, col0);
     return w;
 }
 
@@ -111,38 +105,28 @@ struct Window20 { a: vec4f, b: vec4f, c: vec4f, d: vec4f, e: vec4f }
 fn window20(tx: i32, yp: i32, plane: i32) -> Window20 {
     let f = tf[plane];
     let row = src_row(yp);
+    let s0 = src_texel(tx - 1, row, plane, f);
+    let s1 = fix_edge1(src_texel(tx, row, plane, f), s0, tx);
+    let s2 = fix_edge1(src_texel(tx + 1, row, plane, f), s1, tx + 1);
+    let s3 = fix_edge1(src_texel(tx + 2, row, plane, f), s2, tx + 2);
+    let s4 = fix_edge1(src_texel(tx + 3, row, plane, f), s3, tx + 3);
+    let s5 = fix_edge1(src_texel(tx + 4, row, plane, f), s4, tx + 4);
     let col0 = 4 * tx - 1;
     var w: Window20;
-    if (ALIGNED) {
-        let s0 = src_texel(tx - 1, row, plane, f);
-        let s1 = fix_edge1(src_texel(tx, row, plane, f), s0, tx);
-        let s2 = fix_edge1(src_texel(tx + 1, row, plane, f), s1, tx + 1);
-        let s3 = fix_edge1(src_texel(tx + 2, row, plane, f), s2, tx + 2);
-        let s4 = fix_edge1(src_texel(tx + 3, row, plane, f), s3, tx + 3);
-        let s5 = fix_edge1(src_texel(tx + 4, row, plane, f), s4, tx + 4);
-        w.a = left1(vec4f(s0.w, s1.xyz), col0);
-        w.b = vec4f(s1.w, s2.xyz);
-        w.c = vec4f(s2.w, s3.xyz);
-        w.d = vec4f(s3.w, s4.xyz);
-        w.e = vec4f(s4.w, s5.xyz);
-        return w;
+    w.a = vec4f(s0.w, s1.xyz);
+    w.b = vec4f(s1.w, s2.xyz);
+    w.c = vec4f(s2.w, s3.xyz);
+    w.d = vec4f(s3.w, s4.xyz);
+    w.e = vec4f(s4.w, s5.xyz);
+    // Aligned rows had their right edge fixed on the source texels.
+    if (!ALIGNED) {
+        w.e = edge1(w.e, w.d, col0 + 16);
+        w.d = edge1(w.d, w.c, col0 + 12);
+        w.c = edge1(w.c, w.b, col0 + 8);
+        w.b = edge1(w.b, w.a, col0 + 4);
+        w.a = edge1(w.a, vec4f(0.0), col0);
     }
-    let s0 = src_texel(tx - 1, row, plane, f);
-    let s1 = src_texel(tx, row, plane, f);
-    let s2 = src_texel(tx + 1, row, plane, f);
-    let s3 = src_texel(tx + 2, row, plane, f);
-    let s4 = src_texel(tx + 3, row, plane, f);
-    let s5 = src_texel(tx + 4, row, plane, f);
-    let a = vec4f(s0.w, s1.xyz);
-    let b = vec4f(s1.w, s2.xyz);
-    let c = vec4f(s2.w, s3.xyz);
-    let d = vec4f(s3.w, s4.xyz);
-    let e = vec4f(s4.w, s5.xyz);
-    w.e = edge1(e, d, col0 + 16);
-    w.d = edge1(d, c, col0 + 12);
-    w.c = edge1(c, b, col0 + 8);
-    w.b = edge1(b, a, col0 + 4);
-    w.a = left1(edge1(a, vec4f(0.0), col0), col0);
+    w.a = left1(w.a, col0);
     return w;
 }
 
