@@ -375,72 +375,50 @@ fn dispatch_overhead(ctx: &GpuContext) {
         cache: None,
     });
     let count = 200;
-    let one_pass = |n: usize| {
-        let t = Instant::now();
-        let mut enc = d.create_command_encoder(&Default::default());
-        let bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
+    let bind_group = || {
+        d.create_bind_group(&wgpu::BindGroupDescriptor {
             label: None,
             layout: &pl.get_bind_group_layout(0),
             entries: &[wgpu::BindGroupEntry {
                 binding: 0,
                 resource: out.as_entire_binding(),
             }],
-        });
+        })
+    };
+    // The median of 5 runs after a warm-up.
+    let median = |run: &dyn Fn() -> f64| {
+        run();
+        let mut ts: Vec<f64> = (0..5).map(|_| run()).collect();
+        ts.sort_by(f64::total_cmp);
+        ts[2]
+    };
+    // µs per dispatch of a command buffer of `count` one-workgroup dispatches, submitted and waited for.
+    let median_us = |record: &dyn Fn() -> wgpu::CommandBuffer| {
+        median(&|| {
+            let t = Instant::now();
+            ctx.queue.submit([record()]);
+            ctx.wait_idle().unwrap();
+            t.elapsed().as_secs_f64() / count as f64 * 1e6
+        })
+    };
+    let one_pass = median_us(&|| {
+        let mut enc = d.create_command_encoder(&Default::default());
+        let bg = bind_group();
         {
             let mut p = enc.begin_compute_pass(&Default::default());
             p.set_pipeline(&pl);
             p.set_bind_group(0, &bg, &[]);
-            for _ in 0..n {
+            for _ in 0..count {
                 p.dispatch_workgroups(1, 1, 1);
             }
         }
-        ctx.queue.submit([enc.finish()]);
-        ctx.wait_idle().unwrap();
-        t.elapsed().as_secs_f64() / n as f64 * 1e6
-    };
-    one_pass(200);
-    let mut ts: Vec<f64> = (0..5).map(|_| one_pass(200)).collect();
-    ts.sort_by(f64::total_cmp);
-    println!(
-        "dispatch of one workgroup, 200 in one compute pass: {:.1} µs each",
-        ts[2]
-    );
-    let run = |fresh_groups: bool| {
-        let t = Instant::now();
-        let mut enc = d.create_command_encoder(&Default::default());
-        let shared = d.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: None,
-            layout: &pl.get_bind_group_layout(0),
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: out.as_entire_binding(),
-            }],
-        });
-        for _ in 0..count {
-            let bg = if fresh_groups {
-                d.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: None,
-                    layout: &pl.get_bind_group_layout(0),
-                    entries: &[wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: out.as_entire_binding(),
-                    }],
-                })
-            } else {
-                shared.clone()
-            };
-            let mut p = enc.begin_compute_pass(&Default::default());
-            p.set_pipeline(&pl);
-            p.set_bind_group(0, &bg, &[]);
-            p.dispatch_workgroups(1, 1, 1);
-        }
-        ctx.queue.submit([enc.finish()]);
-        ctx.wait_idle().unwrap();
-        t.elapsed().as_secs_f64() / count as f64 * 1e6
-    };
-    // The same through a Batch (a parameter block, a bind group and an error scope per dispatch).
+        enc.finish()
+    });
+    println!("dispatch of one workgroup, {count} in one compute pass: {one_pass:.1} µs each");
+    // The same through a Batch (a parameter block, a bind group and an error scope per dispatch),
+    // its recording timed too.
     let count_t = stylos_gpu::Tensor::zeros(ctx, &[4], stylos_gpu::DType::U32).unwrap();
-    let batch = || {
+    let batch = median(&|| {
         let t = Instant::now();
         let mut b = stylos_gpu::Batch::new(ctx);
         for _ in 0..count {
@@ -449,22 +427,26 @@ fn dispatch_overhead(ctx: &GpuContext) {
         b.submit().unwrap();
         ctx.wait_idle().unwrap();
         t.elapsed().as_secs_f64() / count as f64 * 1e6
-    };
-    batch();
-    let mut ts: Vec<f64> = (0..5).map(|_| batch()).collect();
-    ts.sort_by(f64::total_cmp);
+    });
     println!(
-        "dispatch of one workgroup through a Batch: {:.1} µs each (200 per submission)",
-        ts[2]
+        "dispatch of one workgroup through a Batch: {batch:.1} µs each ({count} per submission)"
     );
     for fresh in [false, true] {
-        run(fresh);
-        let mut ts: Vec<f64> = (0..5).map(|_| run(fresh)).collect();
-        ts.sort_by(f64::total_cmp);
+        let per = median_us(&|| {
+            let mut enc = d.create_command_encoder(&Default::default());
+            let shared = bind_group();
+            for _ in 0..count {
+                let bg = if fresh { bind_group() } else { shared.clone() };
+                let mut p = enc.begin_compute_pass(&Default::default());
+                p.set_pipeline(&pl);
+                p.set_bind_group(0, &bg, &[]);
+                p.dispatch_workgroups(1, 1, 1);
+            }
+            enc.finish()
+        });
         println!(
-            "dispatch of one workgroup, {} bind group: {:.1} µs each (200 per submission)",
+            "dispatch of one workgroup, {} bind group: {per:.1} µs each ({count} per submission)",
             if fresh { "a new" } else { "one" },
-            ts[2]
         );
     }
 }
