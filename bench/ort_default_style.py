@@ -14,6 +14,8 @@ are made symbolic. `multistyle26.onnx` is fp32 already and is used as it is. Usa
     python3 bench/ort_default_style.py --with-wgpu --rounds 5
                                                           # both, alternated for 5 rounds: per-round ratios
                                                           # and their median (this machine's speed drifts)
+    python3 bench/ort_default_style.py --with-wgpu --rounds 5 --only transform384
+                                                          # the same for one case (names as the bench's --only)
     python3 bench/ort_default_style.py --check-goldens    # fp32 graphs against the reference goldens
 
 Timings: 2 intra-op threads, default graph optimisations, median of --runs warm runs after 2 warm-ups; predictor
@@ -227,7 +229,7 @@ def ort_sessions(graphs):
     return {net: session(blob, THREADS, optimise=True) for net, blob in graphs.items()}
 
 
-def time_ort(sessions, runs: int):
+def time_ort(sessions, runs: int, only=None):
     import numpy as np
 
     rng = np.random.default_rng(20251213)
@@ -236,6 +238,8 @@ def time_ort(sessions, runs: int):
     weights[0] = 1.0
     rows = []
     for net, size in SIZES:
+        if only and f"{net}{size}" != only:
+            continue
         sess = sessions[net]
         shape = (1, 3, size, size) if net == "ms26" else (1, size, size, 3)
         image = rng.random(shape, dtype=np.float32)
@@ -251,10 +255,11 @@ def time_ort(sessions, runs: int):
     return rows
 
 
-def run_wgpu(runs: int):
+def run_wgpu(runs: int, only=None):
     env = dict(os.environ, XDG_RUNTIME_DIR=os.environ.get("XDG_RUNTIME_DIR", "/tmp"))
+    extra = [f"--only={only}"] if only else []
     out = subprocess.run(
-        ["cargo", "bench", "-p", "stylos-model", "--bench", "default_style", "--", "--json", f"--runs={runs}"],
+        ["cargo", "bench", "-p", "stylos-model", "--bench", "default_style", "--", "--json", f"--runs={runs}", *extra],
         cwd=ROOT, env=env, check=True, capture_output=True, text=True,
     ).stdout
     return json.loads(out.strip().splitlines()[-1])
@@ -428,6 +433,8 @@ def main() -> None:
                     help="also run `cargo bench -p stylos-model --bench default_style -- --json` and print a table")
     ap.add_argument("--rounds", type=int, default=1,
                     help="with --with-wgpu: alternate onnxruntime and wgpu this many times and report per-round ratios")
+    ap.add_argument("--only", metavar="NETSIZE",
+                    help="time one case only, named as the bench's --only names it (e.g. transform384)")
     ap.add_argument("--check-goldens", action="store_true", help="compare the fp32 graphs with the goldens, no timing")
     ap.add_argument("--goldens", type=Path, default=DEFAULT_GOLDENS, help="path of goldens.safetensors")
     args = ap.parse_args()
@@ -445,15 +452,15 @@ def main() -> None:
     if args.with_wgpu and args.rounds > 1:
         rounds = []
         for _ in range(args.rounds):
-            ort_rows = time_ort(sessions, args.runs)
-            rounds.append((ort_rows, run_wgpu(args.runs)))
+            ort_rows = time_ort(sessions, args.runs, args.only)
+            rounds.append((ort_rows, run_wgpu(args.runs, args.only)))
         print(f"onnxruntime {ort.__version__} fp32 on {THREADS} CPU threads")
         print(rounds_table(rounds))
         return
-    ort_out = {"onnxruntime": ort.__version__, "threads": THREADS, "rows": time_ort(sessions, args.runs)}
+    ort_out = {"onnxruntime": ort.__version__, "threads": THREADS, "rows": time_ort(sessions, args.runs, args.only)}
     print(json.dumps(ort_out))
     if args.with_wgpu:
-        print(markdown_table(ort_out, run_wgpu(args.runs), args.runs))
+        print(markdown_table(ort_out, run_wgpu(args.runs, args.only), args.runs))
 
 
 if __name__ == "__main__":

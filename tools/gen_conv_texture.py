@@ -408,6 +408,110 @@ def fused3x3_entry(m: int, unroll: int = 1, name: str | None = None) -> str:
     return "\n".join(lines) + "\n"
 
 
+# Taps of the upsampling entries: output row parity py, then dy, px, dx (see up2_entry).
+def up2_tap(py: int, dy: int, px: int, dx: int) -> int:
+    return ((py * 2 + dy) * 2 + px) * 2 + dx
+
+
+def up2_entry(m: int, unroll: int, texels: int = 2) -> str:
+    """A fused 3x3 entry for an input upsampled x2 (nearest), conv3x3_up2_m<m>_fused: on such an input
+    the output pixel of parity (py, px) at low-resolution pixel (i, c) sees only a 2x2 window of the
+    low-resolution map, rows i + py - 1 + dy and columns c + px - 1 + dx, with the 3x3 taps that land on
+    the same low-resolution pixel summed into one (nn/conv2d_pack.wgsl, up2_taps): 16 multiply-adds per
+    four outputs instead of 36. Reflect padding of the upsampled map is clamping of the low-resolution
+    one, zero padding stays zero (window_up2). Each invocation computes M = `m` output channels x the two
+    output rows of one low-resolution row x `texels` output texels (2: one low-resolution texel, 4: two),
+    the work split and stores of fused3x3_entry; `unroll` input channels per loop iteration (cin a
+    multiple of it). Each weight feeds 2·`texels` multiply-adds, so four texels spend half the share of
+    the time on the weights' broadcasts. Packed weights [cout/M][cin][16][M], tap up2_tap(py, dy, px,
+    dx)."""
+    mv = m // 4
+    per_cin = 16 * mv
+    name = f"conv3x3_up2_m{m}_fused" if texels == 2 else f"conv3x3_up2_m{m}x{texels}_fused"
+    window = "window_up2" if texels == 2 else "window_up2_wide"
+    lines = [
+        "@compute @workgroup_size(64)",
+        f"fn {name}(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u, "
+        "@builtin(local_invocation_index) li: u32, @builtin(subgroup_invocation_id) lane: u32) {",
+        "    let wk = conv_work(wg.x + wg.y * nwg.x, li, WG, p.rows_b * p.xb, p.ncob, p.n_img);",
+        "    let n = wk.n;",
+        "    let cob = wk.blk + p.cob0;",
+        "    let it = wk.item;",
+        "    let oy0 = (it / p.xb) * R;",
+        f"    let xq = (it % p.xb) * {texels}u;",
+    ]
+    for c in range(m):
+        for r in range(2):
+            for j in range(texels):
+                lines.append(f"    var a{c}_{r}_{j} = vec4f(0.0);")
+    lines += [
+        "    var layer = i32(n * p.cin);",
+        "    // The low-resolution row and first texel of this invocation's outputs.",
+        "    let ly = i32(oy0 / 2u);",
+        "    let lt = i32(xq / 2u);",
+        f"    var wi = wk.blk * p.cin * {per_cin}u;",
+        "    for (var ci = 0u; ci < p.cin; ci++) {" if unroll == 1 else f"    for (var ci = 0u; ci < p.cin; ci += {unroll}u) {{",
+    ]
+    fmas: dict = {}
+    for u in range(unroll):
+        sfx = "" if unroll == 1 else f"_c{u}"
+        plane = "layer" if u == 0 else f"layer + {u}"
+        for r in range(3):
+            lines.append(f"        let q{r}{sfx} = {window}(lt, ly + {r - 1}, {plane});")
+        full, rest = divmod(per_cin, 8)
+        base = "wi" if u == 0 else f"wi + {u * per_cin}u"
+        for i in range(full):
+            lines.append(f"        let g{i}{sfx} = wf[{base} + {8 * i}u + lane % 8u];")
+        if rest:
+            lines.append(f"        let g{full}{sfx} = wf[{base} + {8 * full}u + lane % {rest}u];")
+        for t in range(16):
+            for h in range(mv):
+                k = t * mv + h
+                parts = ", ".join(f"subgroupBroadcast(g{k // 8}{sfx}.{comp}, {k % 8}u)" for comp in "xyzw")
+                lines.append(f"        let w{h}_t{t}{sfx} = vec4f({parts});")
+        for py in range(2):
+            for dy in range(2):
+                for dx in range(2):
+                    for c in range(m):
+                        h, comp = divmod(c, 4)
+                        a, b = (f"w{h}_t{up2_tap(py, dy, px, dx)}{sfx}.{'xyzw'[comp]}" for px in range(2))
+                        lines.append(f"        let e{c}_{py}_{dy}_{dx}{sfx} = vec4f({a}, {b}, {a}, {b});")
+        for py in range(2):
+            for j in range(texels):
+                for c in range(m):
+                    acc = f"a{c}_{py}_{j}"
+                    fmas.setdefault(acc, []).extend(
+                        f"        {acc} = fma(e{c}_{py}_{dy}_{dx}{sfx}, q{py + dy}{sfx}.{'abcdefgh'[2 * j + dx]}, {acc});"
+                        for dy in range(2) for dx in range(2))
+    lines += interleaved(fmas)
+    lines += [
+        f"        layer += {unroll};",
+        f"        wi += {unroll * per_cin}u;",
+        "    }",
+        "    if (!wk.valid) {",
+        "        return;",
+        "    }",
+        "    let x0 = xq * 4u;",
+    ]
+    for c in range(m):
+        lines += [
+            f"    if (cob * {m}u + {c}u < p.cout) {{",
+            f"        let co = cob * {m}u + {c}u;",
+            "        let b = select(0.0, bias[co], p.has_bias != 0u);",
+            "        let plane = i32((p.n0 + n) * p.cout + co);",
+        ]
+        for r in range(2):
+            lines += [
+                f"        if (oy0 + {r}u < p.ho) {{",
+                f"            let rb = vec2i(i32(oy0 + {r}u), plane);",
+                *(f"            store4(rb, x0 + {4 * j}u, a{c}_{r}_{j}, b);" for j in range(texels)),
+                "        }",
+            ]
+        lines.append("    }")
+    lines.append("}")
+    return "\n".join(lines) + "\n"
+
+
 def tiled3x3_fused() -> str:
     """The texture variant's parameters, bindings and stores with two fused entries written by
     fused3x3_entry: 8 channels per invocation, and the wide one (16, two input channels per loop
@@ -422,6 +526,10 @@ def tiled3x3_fused() -> str:
         fused3x3_entry(8, name="conv3x3_fused")
         + "\n// Wide variant: 16 output channels per invocation (layers of 16 or more channels).\n"
         + fused3x3_entry(16, unroll=2)
+        + "\n// Upsampling variants: the input upsampled x2, its taps folded (see up2_entry).\n"
+        + up2_entry(8, unroll=2, texels=4)
+        + "\n"
+        + up2_entry(8, unroll=2)
     )
     return fused(head + entries + out[end:], None)
 

@@ -33,3 +33,35 @@ fn pack(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u, @
         out[i * p.m + mi] = v;
     }
 }
+
+// 3×3 weights [cout][cin][3][3] folded for an input upsampled ×2 (nearest), [cout][cin][16]: tap
+// ((py·2 + dy)·2 + px)·2 + dx is the sum of the taps (ky, kx) that read the same low-resolution pixel,
+// row i + py − 1 + dy and column c + px − 1 + dx, for the output of parity (py, px) at low-resolution
+// pixel (i, c). Along one axis, parity 0 reads the previous pixel with tap 0 and its own with taps
+// 1 and 2; parity 1 its own with taps 0 and 1 and the next with tap 2. Of the parameters only
+// total (cout·cin·16) is read.
+
+// The first and last 3×3 tap (along one axis) of folded tap d at parity q.
+fn up2_span(q: u32, d: u32) -> vec2u {
+    let lo = d * (1u + q);
+    return vec2u(lo, lo + (q ^ d));
+}
+
+@compute @workgroup_size(256)
+fn up2_taps(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u, @builtin(local_invocation_index) li: u32) {
+    let i = (wg.x + wg.y * nwg.x) * 256u + li;
+    if (i >= p.total) {
+        return;
+    }
+    let t = i % 16u;
+    let rows = up2_span(t >> 3u, (t >> 2u) & 1u);
+    let cols = up2_span((t >> 1u) & 1u, t & 1u);
+    let src = (i / 16u) * 9u;
+    var v = 0.0;
+    for (var ky = rows.x; ky <= rows.y; ky++) {
+        for (var kx = cols.x; kx <= cols.y; kx++) {
+            v += w[src + ky * 3u + kx];
+        }
+    }
+    out[i] = v;
+}

@@ -71,7 +71,8 @@ fn main() {
         .find_map(|a| a.strip_prefix("--runs="))
         .and_then(|v| v.parse().ok())
         .unwrap_or(5);
-    // --only=transform: run only the rows whose network name starts with this (for profiling).
+    // --only=transform: run only the rows whose network name and size (predict256, transform384, ms26384)
+    // start with this (for profiling).
     let only = args
         .iter()
         .find_map(|a| a.strip_prefix("--only="))
@@ -96,7 +97,7 @@ fn main() {
 
     let x = Tensor::from_f32(&ctx, &[1, 3, 256, 256], &image(1, 256)).unwrap();
     let wanted = |net: &str| net.starts_with(only);
-    if wanted("predict") {
+    if wanted("predict256") {
         rows.push((
             "predict",
             256,
@@ -123,7 +124,7 @@ fn main() {
         ));
     }
     let x = Tensor::from_f32(&ctx, &[1, 3, 384, 384], &image(1, 384)).unwrap();
-    if wanted("ms26") {
+    if wanted("ms26384") {
         rows.push((
             "ms26",
             384,

@@ -1113,11 +1113,27 @@ fn padded_texture(
 /// Planes the fused kernels' uniform block of input factors holds (16 KiB of vec4s).
 pub(crate) const FUSED_PLANES: usize = 1024;
 
-/// The fused texture kernel (file, entry, output channels per block) that reads this conv's window
-/// straight from a feature-map texture (nn/common/conv_window.part.wgsl), where there is one: 3×3
-/// stride 1 (input upsampled or not) and stride 2 with pad 1, 9×9 with pad 4, zero or reflect. A 3×3
-/// layer of 16 or more channels and an even number of inputs takes the wide entry (16 per block, so
-/// each fetched window feeds twice the multiply-adds) when its weight windows fit.
+/// A fused texture kernel: its file and entry point, output channels per block, packed taps per
+/// (output, input) channel pair (9 for 3×3, 81 for 9×9, 16 for the upsampling entries, whose taps
+/// are folded by [`up2_folded_weights`]), and output pixels per row of an invocation where they are
+/// not the padded kernel's.
+struct FusedKernel {
+    file: &'static str,
+    entry: String,
+    m: usize,
+    taps: usize,
+    pixels: Option<usize>,
+}
+
+/// The fused texture kernel that reads this conv's window straight from a feature-map texture
+/// (nn/common/conv_window.part.wgsl), where there is one: 3×3 stride 1 (input upsampled or not) and
+/// stride 2 with pad 1, 9×9 with pad 4, zero or reflect. A 3×3 layer of 16 or more channels and an even
+/// number of inputs takes a wide entry (16 per block, so each fetched window feeds twice the
+/// multiply-adds) when its weight windows fit. A 3×3 layer on an input upsampled ×2 with an even number
+/// of inputs takes an upsampling entry (conv3x3_up2_m8x4, or _m8 on narrow maps), which reads the
+/// low-resolution map with the 3×3 taps folded into 2×2 per output parity: 16 multiply-adds per four
+/// outputs instead of 36. 8 channels and 16 output columns per invocation ran as fast as 16 × 8 on
+/// the transformer's layers.
 fn fused_kernel(
     ctx: &stylos_gpu::GpuContext,
     kind: Padded,
@@ -1125,41 +1141,97 @@ fn fused_kernel(
     o: &Conv2dOptions,
     up: usize,
     m: usize,
-) -> Option<(&'static str, String, usize)> {
+) -> Option<FusedKernel> {
     let pad = o.padding;
     let uniform = |p: usize| pad == Padding::uniform(p);
     let planes_fit = s.n * s.cin <= FUSED_PLANES;
     let cout_g = s.cout / o.groups;
+    let kernel = |file, entry: String, m, taps| FusedKernel {
+        file,
+        entry,
+        m,
+        taps,
+        pixels: None,
+    };
+    let fits = |m: usize, taps: usize| {
+        weight_window(ctx, kind, m * s.cin * taps, cout_g.div_ceil(m)).is_some()
+    };
+    let file = "nn/conv2d_3x3_fused.wgsl";
     match kind {
-        Padded::Tiled3x3 if uniform(1) && planes_fit => {
-            // The wide entry takes two input channels per loop iteration.
-            let wide = cout_g >= WIDE_M
-                && s.cin.is_multiple_of(2)
-                && weight_window(ctx, kind, WIDE_M * s.cin * 9, cout_g.div_ceil(WIDE_M)).is_some();
-            Some(if wide {
-                (
-                    "nn/conv2d_3x3_fused.wgsl",
-                    format!("conv3x3_m{WIDE_M}_fused"),
-                    WIDE_M,
-                )
+        // The upsampling and wide entries take two input channels per loop iteration.
+        Padded::Tiled3x3
+            if uniform(1) && planes_fit && up == 2 && s.cin.is_multiple_of(2) && fits(m, 16) =>
+        {
+            // Four output texels per invocation where the narrower split keeps every subgroup on
+            // one channel block (see uses_subgroups), else two.
+            let pixels = 2 * TILE_P;
+            let items = s.ho.div_ceil(TILE_R) * s.wo.div_ceil(pixels);
+            Some(if items.min(TILE_WG).is_multiple_of(8) {
+                FusedKernel {
+                    pixels: Some(pixels),
+                    ..kernel(file, format!("conv3x3_up2_m{m}x4_fused"), m, 16)
+                }
             } else {
-                ("nn/conv2d_3x3_fused.wgsl", "conv3x3_fused".into(), m)
+                kernel(file, format!("conv3x3_up2_m{m}_fused"), m, 16)
             })
         }
-        Padded::Blocked if uniform(1) && up == 1 && planes_fit => {
-            Some(("nn/conv2d_s2_fused.wgsl", "conv_s2_fused".into(), m))
-        }
+        Padded::Tiled3x3 if uniform(1) && planes_fit => Some(
+            if cout_g >= WIDE_M && s.cin.is_multiple_of(2) && fits(WIDE_M, 9) {
+                kernel(file, format!("conv3x3_m{WIDE_M}_fused"), WIDE_M, 9)
+            } else {
+                kernel(file, "conv3x3_fused".into(), m, 9)
+            },
+        ),
+        Padded::Blocked if uniform(1) && up == 1 && planes_fit => Some(kernel(
+            "nn/conv2d_s2_fused.wgsl",
+            "conv_s2_fused".into(),
+            m,
+            9,
+        )),
         // Three channels (an RGB output) take the 4-channel entry without its unused fourth.
-        Padded::Row9 if uniform(4) && up == 1 && planes_fit => Some((
+        Padded::Row9 if uniform(4) && up == 1 && planes_fit => Some(kernel(
             "nn/conv2d_row9_fused.wgsl",
             match cout_g {
                 3 => "conv_row9_m3_fused".into(),
                 _ => format!("conv_row9_m{}_fused", row9_block(cout_g).0),
             },
             m,
+            81,
         )),
         _ => None,
     }
+}
+
+/// 3×3 weights `[cout, cin, 3, 3]` folded for an input upsampled ×2: `[cout, cin, 4, 4]`, tap
+/// ((py·2 + dy)·2 + px)·2 + dx the sum of the 3×3 taps that read low-resolution row i + py − 1 + dy and
+/// column c + px − 1 + dx for the output of parity (py, px) (nn/conv2d_pack.wgsl, up2_taps).
+fn up2_folded_weights(b: &mut Batch, weight: &Tensor) -> Result<Tensor> {
+    let &[cout, cin, 3, 3] = weight.shape() else {
+        return Err(GpuError::Shape(format!(
+            "folding for an upsampled input takes 3x3 weights, got {:?}",
+            weight.shape()
+        )));
+    };
+    let total = cout * cin * 16;
+    let folded = Tensor::zeros(b.ctx(), &[cout, cin, 4, 4], DType::F32)?;
+    let k = b.ctx().kernel("nn/conv2d_pack.wgsl", "up2_taps", &[])?;
+    let params = Params::new()
+        .u(0)
+        .u(0)
+        .u(0)
+        .u(0)
+        .u(0)
+        .u(total)
+        .u(0)
+        .u(0)
+        .u(0);
+    b.dispatch(
+        &k,
+        params.bytes(),
+        &[weight, &folded],
+        Grid::cover(total as u64, 256),
+    )?;
+    Ok(folded)
 }
 
 /// (m, a, b, 0) per input plane of the transform `t` for the fused kernels, in a tensor that binds as
@@ -1245,30 +1317,51 @@ fn conv_textured(
         }
         _ => None,
     };
-    // The wide fused entry packs its own channel blocks, with its own weight window.
+    // The wide and upsampling fused entries pack their own channel blocks and taps, with their own
+    // weight window.
+    let taps = fused.as_ref().map_or(s.kh * s.kw, |(_, k)| k.taps);
+    // A fused entry with wider rows per invocation splits the work into fewer items.
+    let wide_geo;
+    let geo = match fused.as_ref().and_then(|(_, k)| k.pixels) {
+        Some(pixels) => {
+            let xb = s.wo.div_ceil(pixels);
+            wide_geo = Geometry {
+                xb,
+                items: s.ho.div_ceil(TILE_R) * xb,
+                ..*geo
+            };
+            &wide_geo
+        }
+        None => geo,
+    };
     let (m, window) = match &fused {
-        Some((_, (_, _, wide))) if *wide != m => {
-            let nblk = o.groups * cout_g.div_ceil(*wide);
-            let len = wide * (s.cin / o.groups) * s.kh * s.kw;
-            (*wide, weight_window(ctx, kind, len, nblk).unwrap_or(1))
+        Some((_, k)) if k.m != m || k.taps != s.kh * s.kw => {
+            let nblk = o.groups * cout_g.div_ceil(k.m);
+            let len = k.m * (s.cin / o.groups) * k.taps;
+            (k.m, weight_window(ctx, kind, len, nblk).unwrap_or(1))
         }
         _ => (m, window),
     };
     // Every window binds a whole uniform block, so the weights have one block of slack past the end.
     let ncob = cout_g.div_ceil(m);
     let nblk = o.groups * ncob;
-    let block_len = m * (s.cin / o.groups) * s.kh * s.kw;
+    let block_len = m * (s.cin / o.groups) * taps;
     let uniform_len = if window >= nblk {
         UNIFORM_WEIGHTS
     } else {
         nblk * block_len + UNIFORM_WEIGHTS
     };
-    let uniform = pack_weights(b, weight, o.groups, m, uniform_len)?;
+    let uniform = if taps == 16 {
+        let folded = up2_folded_weights(b, weight)?;
+        pack_weights(b, &folded, o.groups, m, uniform_len)?
+    } else {
+        pack_weights(b, weight, o.groups, m, uniform_len)?
+    };
     let act = act_constant(o.activation);
     // A fused kernel reads the feature map itself, all images at once, with its window's geometry and
     // input factors bound after the output; the others read a padded copy made per chunk of images.
     let (conv, window_bindings, source, chunk) = match fused {
-        Some((x, (file, entry, _))) => {
+        Some((x, FusedKernel { file, entry, .. })) => {
             // The right edge falls on a texel boundary (see conv_window.part.wgsl).
             let aligned = t.up() == 1 && s.w.is_multiple_of(4) && s.w >= 8;
             let constants = [

@@ -295,7 +295,7 @@ mod tests {
             padding: Padding::new(0, 1, 0, 1),
             ..Conv2dOptions::new(stride, 0)
         };
-        let cases: [Case; 15] = [
+        let cases: [Case; 20] = [
             (
                 [2, 8, 16, 30],
                 8,
@@ -371,6 +371,51 @@ mod tests {
                 Conv2dOptions::new(1, 1),
                 2,
                 Activation::None,
+            ),
+            // Upsampled ×2 with the taps folded (conv3x3_up2_*): low-resolution rows of whole texels
+            // (the fixed column falls on the next texel) and of 4k + 2 and 4k + 3 columns (within
+            // it), reflect and zero padding, four output texels per invocation and, where that
+            // split would leave a subgroup across two channel blocks, two; an odd number of inputs
+            // takes the unfolded entry.
+            (
+                [1, 4, 6, 16],
+                8,
+                3,
+                Conv2dOptions::new(1, 1).with_mode(rf),
+                2,
+                Activation::Relu,
+            ),
+            (
+                [2, 6, 8, 16],
+                32,
+                3,
+                Conv2dOptions::new(1, 1).with_mode(rf),
+                2,
+                Activation::Relu,
+            ),
+            (
+                [1, 16, 8, 10],
+                8,
+                3,
+                Conv2dOptions::new(1, 1).with_mode(rf),
+                2,
+                Activation::None,
+            ),
+            (
+                [1, 2, 8, 7],
+                8,
+                3,
+                Conv2dOptions::new(1, 1),
+                2,
+                Activation::Relu,
+            ),
+            (
+                [1, 3, 4, 8],
+                16,
+                3,
+                Conv2dOptions::new(1, 1).with_mode(rf),
+                2,
+                Activation::Relu,
             ),
             // Rows of whole texels (the windows' aligned right edges): 3×3 with 8 and 16 channels per
             // block, and stride 2 with zero padding.
@@ -524,6 +569,8 @@ mod tests {
             for entry in [
                 "conv3x3_fused",
                 "conv3x3_m16_fused",
+                "conv3x3_up2_m8_fused",
+                "conv3x3_up2_m8x4_fused",
                 "conv_s2_fused",
                 "conv_row9_m8_fused",
                 "conv_row9_m4_fused",

@@ -99,6 +99,69 @@ fn window12(tx: i32, yp: i32, plane: i32) -> Window12 {
     return w;
 }
 
+struct WindowUp2 { a: vec4f, b: vec4f, c: vec4f, d: vec4f }
+
+// The upsampling entries' window (taps folded, see conv3x3_up2_*): row r of the low-resolution map
+// (the texture itself; src.h and src.w are the upsampled sizes), columns l[k] = 4·t + k for k = −1 .. 4,
+// laid out for output columns 8·t .. 8·t + 7 of parities 0, 1, 0, 1: a = (l−1, l0, l0, l1) and
+// b = (l0, l1, l1, l2) for the first output texel, c = (l1, l2, l2, l3) and d = (l2, l3, l3, l4) for the
+// second. Outside the map, reflect padding of the upsampled map reads the nearest low-resolution
+// row or column (row −1 is row 0), zero padding reads zeros. Column w/2, the only one past the row's
+// end that feeds a stored output, is fixed wherever it falls in the window.
+fn window_up2(t: i32, r: i32, plane: i32) -> WindowUp2 {
+    let f = tf[plane];
+    let hl = src.h >> 1u;
+    let wl = src.w >> 1u;
+    let rf = src.reflect != 0u;
+    let row = vec2i(clamp(r, 0, hl - 1), select(1, 0, (r < 0 || r >= hl) && !rf));
+    let s0 = src_texel(t - 1, row, plane, f);
+    let s1 = src_texel(t, row, plane, f);
+    let s2 = src_texel(t + 1, row, plane, f);
+    let c0 = 4 * t;
+    let lm = select(s0.w, select(0.0, s1.x, rf), c0 == 0);
+    // l1 .. l4, with column wl replaced by column wl − 1 (its left neighbour) or zero.
+    let past = vec4i(c0 + 1) + vec4i(0, 1, 2, 3) == vec4i(wl);
+    let l = select(vec4f(s1.yzw, s2.x), select(vec4f(0.0), s1, rf), past);
+    var w: WindowUp2;
+    w.a = vec4f(lm, s1.x, s1.x, l.x);
+    w.b = vec4f(s1.x, l.x, l.x, l.y);
+    w.c = vec4f(l.x, l.y, l.y, l.z);
+    w.d = vec4f(l.y, l.z, l.z, l.w);
+    return w;
+}
+
+struct WindowUp2Wide { a: vec4f, b: vec4f, c: vec4f, d: vec4f, e: vec4f, f: vec4f, g: vec4f, h: vec4f }
+
+// window_up2 for two low-resolution texels, t and t + 1 (columns l[k] = 4·t + k for k = −1 .. 8), laid
+// out for output columns 8·t .. 8·t + 15: a .. d as window_up2's, e .. h the same for texel t + 1.
+fn window_up2_wide(t: i32, r: i32, plane: i32) -> WindowUp2Wide {
+    let f = tf[plane];
+    let hl = src.h >> 1u;
+    let wl = src.w >> 1u;
+    let rf = src.reflect != 0u;
+    let row = vec2i(clamp(r, 0, hl - 1), select(1, 0, (r < 0 || r >= hl) && !rf));
+    let s0 = src_texel(t - 1, row, plane, f);
+    let s1 = src_texel(t, row, plane, f);
+    let s2 = src_texel(t + 1, row, plane, f);
+    let s3 = src_texel(t + 2, row, plane, f);
+    let c0 = 4 * t;
+    let lm = select(s0.w, select(0.0, s1.x, rf), c0 == 0);
+    // l1 .. l4 and l5 .. l8, with column wl replaced by column wl − 1 or zero.
+    let lo = select(vec4f(s1.yzw, s2.x), select(vec4f(0.0), s1, rf), vec4i(c0 + 1) + vec4i(0, 1, 2, 3) == vec4i(wl));
+    let hi = select(vec4f(s2.yzw, s3.x), select(vec4f(0.0), s2, rf), vec4i(c0 + 5) + vec4i(0, 1, 2, 3) == vec4i(wl));
+    let l4 = lo.w;
+    var w: WindowUp2Wide;
+    w.a = vec4f(lm, s1.x, s1.x, lo.x);
+    w.b = vec4f(s1.x, lo.x, lo.x, lo.y);
+    w.c = vec4f(lo.x, lo.y, lo.y, lo.z);
+    w.d = vec4f(lo.y, lo.z, lo.z, l4);
+    w.e = vec4f(lo.z, l4, l4, hi.x);
+    w.f = vec4f(l4, hi.x, hi.x, hi.y);
+    w.g = vec4f(hi.x, hi.y, hi.y, hi.z);
+    w.h = vec4f(hi.y, hi.z, hi.z, hi.w);
+    return w;
+}
+
 struct Window20 { a: vec4f, b: vec4f, c: vec4f, d: vec4f, e: vec4f }
 
 // The stride-2 kernel's window: padded columns 4·tx .. 4·tx + 19 of padded row yp (pad 1).
