@@ -45,7 +45,13 @@ pub struct Tensor {
     buffer: wgpu::Buffer,
     shape: Vec<usize>,
     dtype: DType,
+    /// For a constant tensor ([`Tensor::into_constant`]), the tensors derived from its contents so
+    /// far (see [`Tensor::derived`]); shared by its clones.
+    derived: Option<DerivedCache>,
 }
+
+/// Tensors derived from a constant tensor, by key.
+type DerivedCache = std::sync::Arc<std::sync::Mutex<Vec<(String, Tensor)>>>;
 
 fn numel(shape: &[usize]) -> usize {
     shape.iter().product()
@@ -112,6 +118,7 @@ impl Tensor {
             buffer,
             shape: shape.to_vec(),
             dtype,
+            derived: None,
         })
     }
 
@@ -136,6 +143,7 @@ impl Tensor {
             buffer,
             shape: shape.to_vec(),
             dtype,
+            derived: None,
         })
     }
 
@@ -242,6 +250,7 @@ impl Tensor {
             buffer: self.buffer.clone(),
             shape,
             dtype: self.dtype,
+            derived: None,
         })
     }
 
@@ -253,11 +262,62 @@ impl Tensor {
                 self.shape
             )));
         }
+        // A constant stays constant; what is derived from it depends on the shape, so the view
+        // keeps its own cache.
         Ok(Self {
             buffer: self.buffer.clone(),
             shape: shape.to_vec(),
             dtype: self.dtype,
+            derived: self.derived.as_ref().map(|_| Default::default()),
         })
+    }
+
+    /// This tensor, declared constant: its contents never change after this call (model weights
+    /// uploaded once), so what [`Tensor::derived`] makes from them is made once and kept.
+    pub fn into_constant(mut self) -> Self {
+        self.derived.get_or_insert_with(Default::default);
+        self
+    }
+
+    /// Whether the tensor was declared constant ([`Tensor::into_constant`]).
+    pub fn is_constant(&self) -> bool {
+        self.derived.is_some()
+    }
+
+    /// A tensor that `make` records from this one's contents (a repacking of weights, say), named
+    /// by `key` (which must say everything `make` depends on besides the contents). For a constant
+    /// tensor the first call records `make` into a batch of its own and submits it at once, so the
+    /// cache holds only finished work and a batch dropped unsubmitted loses nothing; later calls
+    /// return that tensor, and queue order puts it ahead of any batch submitted after. For any
+    /// other tensor `make` is recorded into `b` on every call.
+    pub fn derived(
+        &self,
+        b: &mut crate::Batch,
+        key: &str,
+        make: impl FnOnce(&mut crate::Batch) -> Result<Tensor>,
+    ) -> Result<Tensor> {
+        let Some(cache) = &self.derived else {
+            return make(b);
+        };
+        // A panic elsewhere cannot leave the list half-changed (one push), so a poisoned lock is
+        // still good.
+        let found = cache
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .iter()
+            .find(|(k, _)| k == key)
+            .map(|(_, t)| t.clone());
+        if let Some(t) = found {
+            return Ok(t);
+        }
+        let mut own = crate::Batch::new(b.ctx());
+        let t = make(&mut own)?;
+        own.submit()?;
+        cache
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .push((key.to_string(), t.clone()));
+        Ok(t)
     }
 
     /// Fails unless the element type is `dtype`.
@@ -419,6 +479,7 @@ impl Tensor {
             buffer,
             shape: shape.to_vec(),
             dtype,
+            derived: None,
         }
     }
 }

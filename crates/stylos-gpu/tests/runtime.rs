@@ -177,3 +177,53 @@ fn dispatches_and_copies_interleave_and_an_unsubmitted_batch_drops_cleanly() {
     again.submit().unwrap();
     assert_eq!(c.to_u32_vec(&ctx).unwrap(), want);
 }
+
+#[test]
+fn a_constant_tensor_derives_once_and_keeps_it_past_a_dropped_batch() {
+    let ctx = ctx();
+    let fill = ctx.kernel("gpu/fill.wgsl", "fill", &[]).unwrap();
+    let n = 64u32;
+    let want: Vec<u32> = (0..n).collect();
+    let calls = std::cell::Cell::new(0);
+    let make = |b: &mut Batch| {
+        calls.set(calls.get() + 1);
+        let t = Tensor::zeros(b.ctx(), &[n as usize], DType::U32)?;
+        b.dispatch(
+            &fill,
+            bytemuck::bytes_of(&[n, 0, 0, 0]),
+            &[&t],
+            Grid::xyz(1, 1, 1),
+        )?;
+        Ok(t)
+    };
+    let source = Tensor::zeros(&ctx, &[n as usize], DType::F32)
+        .unwrap()
+        .into_constant();
+    assert!(source.is_constant());
+    // The first derivation runs in a batch of its own: the caller's batch is dropped unsubmitted and
+    // the derived tensor is still complete.
+    let mut b = Batch::new(&ctx);
+    let first = source.derived(&mut b, "fill", make).unwrap();
+    drop(b);
+    assert_eq!(first.to_u32_vec(&ctx).unwrap(), want);
+    // Later calls, from clones too, return it; another key derives again.
+    let mut b = Batch::new(&ctx);
+    let again = source.clone().derived(&mut b, "fill", make).unwrap();
+    assert_eq!((calls.get(), again.buffer()), (1, first.buffer()));
+    source.derived(&mut b, "other", make).unwrap();
+    assert_eq!(calls.get(), 2);
+    // A reshaped view is constant with a cache of its own (what is derived depends on the shape).
+    let view = source.reshape(&[8, 8]).unwrap();
+    assert!(view.is_constant());
+    view.derived(&mut b, "fill", make).unwrap();
+    assert_eq!(calls.get(), 3);
+    // A tensor not declared constant records the derivation into the caller's batch every time.
+    let plain = Tensor::zeros(&ctx, &[n as usize], DType::F32).unwrap();
+    assert!(!plain.is_constant());
+    let one = plain.derived(&mut b, "fill", make).unwrap();
+    let two = plain.derived(&mut b, "fill", make).unwrap();
+    assert_eq!(calls.get(), 5);
+    assert_ne!(one.buffer(), two.buffer());
+    b.submit().unwrap();
+    assert_eq!(two.to_u32_vec(&ctx).unwrap(), want);
+}

@@ -576,7 +576,10 @@ fn conv_pointwise(
     {
         return Ok(false);
     }
-    let packed = pack_weights(b, weight, o.groups, POINTWISE_M, 0)?;
+    let key = format!("conv pack: m {POINTWISE_M}, groups {}", o.groups);
+    let packed = weight.derived(b, &key, |b| {
+        pack_weights(b, weight, o.groups, POINTWISE_M, 0)
+    })?;
     let k = b
         .ctx()
         .kernel("nn/conv2d_1x1.wgsl", "conv1x1", &act_constant(o.activation))?;
@@ -926,7 +929,8 @@ fn conv_padded(
     let packed = if kind == Padded::PerChannel {
         weight.clone()
     } else {
-        pack_weights(b, weight, o.groups, m, 0)?
+        let key = format!("conv pack: m {m}, groups {}", o.groups);
+        weight.derived(b, &key, |b| pack_weights(b, weight, o.groups, m, 0))?
     };
 
     let act = act_constant(o.activation);
@@ -1351,12 +1355,19 @@ fn conv_textured(
     } else {
         nblk * block_len + UNIFORM_WEIGHTS
     };
-    let uniform = if taps == 16 {
-        let folded = up2_folded_weights(b, weight)?;
-        pack_weights(b, &folded, o.groups, m, uniform_len)?
-    } else {
-        pack_weights(b, weight, o.groups, m, uniform_len)?
-    };
+    // Model weights are constant: their packing is made once per layout and kept.
+    let key = format!(
+        "conv uniform pack: m {m}, taps {taps}, groups {}, len {uniform_len}",
+        o.groups
+    );
+    let uniform = weight.derived(b, &key, |b| {
+        if taps == 16 {
+            let folded = up2_folded_weights(b, weight)?;
+            pack_weights(b, &folded, o.groups, m, uniform_len)
+        } else {
+            pack_weights(b, weight, o.groups, m, uniform_len)
+        }
+    })?;
     let act = act_constant(o.activation);
     // A fused kernel reads the feature map itself, all images at once, with its window's geometry and
     // input factors bound after the output; the others read a padded copy made per chunk of images.

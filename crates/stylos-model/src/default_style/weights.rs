@@ -69,7 +69,7 @@ impl Layers<'_> {
     pub fn conv(&self, layer: &str, hwio: [usize; 4]) -> Result<Tensor> {
         let [kh, kw, cin, cout] = hwio;
         let oihw = self.oihw(layer, hwio)?;
-        Ok(Tensor::from_f32(self.ctx, &[cout, cin, kh, kw], &oihw)?)
+        Ok(Tensor::from_f32(self.ctx, &[cout, cin, kh, kw], &oihw)?.into_constant())
     }
 
     /// The values of `<layer>.w` (stored HWIO, `hwio` its shape) in OIHW order; for a 1×1 conv on a
