@@ -544,6 +544,82 @@ def stride2_fused() -> str:
     return fused(out, "conv_s2")
 
 
+def stride2_rows2_entry() -> str:
+    """conv_s2_r2_fused: the fused stride-2 kernel for two output rows per invocation (16 channels x 2
+    rows x 8 pixels). The two rows' windows share their middle input row (five rows per input channel
+    instead of six), and each weight feeds 16 multiply-adds instead of 8, for twice the accumulators."""
+    m = 16
+    lines = [
+        "@compute @workgroup_size(64)",
+        "fn conv_s2_r2_fused(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u, "
+        "@builtin(local_invocation_index) li: u32, @builtin(subgroup_invocation_id) lane: u32) {",
+        "    let wk = conv_work(wg.x + wg.y * nwg.x, li, WG, ((p.ho + 1u) / 2u) * p.xb, p.nblk, p.n_img);",
+        "    let n = wk.n;",
+        "    let cob = wk.blk + p.cob0;",
+        "    let oy0 = (wk.item / p.xb) * 2u;",
+        "    let x0 = (wk.item % p.xb) * 8u;",
+        "    let tx = i32(x0 / 2u);",
+    ]
+    for c in range(m):
+        for r in range(2):
+            for j in range(2):
+                lines.append(f"    var a{c}_{r}_{j} = vec4f(0.0);")
+    lines += [
+        f"    var wi = wk.blk * p.cin * 9u * {m // 4}u;",
+        "    for (var ci = 0u; ci < p.cin; ci++) {",
+        "        let layer = i32(n * p.cin + ci);",
+    ]
+    for q in range(5):
+        lines.append(f"        let q{q} = window20(tx, i32(oy0 * 2u) + {q}, layer);")
+        for k in range(20):
+            lines.append(f"        let r{q}_{k} = q{q}.{'abcde'[k // 4]}.{'xyzw'[k % 4]};")
+    fmas: dict = {}
+    per_ky = 3 * m // 4
+    for ky in range(3):
+        for i in range((per_ky + 7) // 8):
+            lines.append(f"        let g{ky}_{i} = wf[wi + {ky * per_ky + 8 * i}u + lane % 8u];")
+        for kx in range(3):
+            for c in range(m):
+                k = kx * m + c
+                lines.append(f"        let w{ky}_{kx}_{c} = vec4f({broadcast(k, f'g{ky}_')});")
+    for q in range(5):
+        for kx in range(3):
+            for j in range(2):
+                o = 8 * j + kx
+                lines.append(f"        let v{q}_{kx}_{j} = vec4f(r{q}_{o}, r{q}_{o + 2}, r{q}_{o + 4}, r{q}_{o + 6});")
+    for r in range(2):
+        for j in range(2):
+            for c in range(m):
+                acc = f"a{c}_{r}_{j}"
+                fmas[acc] = [f"        {acc} = fma(w{ky}_{kx}_{c}, v{2 * r + ky}_{kx}_{j}, {acc});"
+                             for ky in range(3) for kx in range(3)]
+    lines += interleaved(fmas)
+    lines += [
+        f"        wi += {3 * per_ky}u;",
+        "    }",
+        "    if (!wk.valid) {",
+        "        return;",
+        "    }",
+    ]
+    for c in range(m):
+        lines += [
+            f"    if (cob * {m}u + {c}u < p.cout) {{",
+            f"        let co = cob * {m}u + {c}u;",
+            "        let b = select(0.0, bias[co], p.has_bias != 0u);",
+        ]
+        for r in range(2):
+            lines += [
+                f"        if (oy0 + {r}u < p.ho) {{",
+                f"            let base = vec2i(i32(oy0 + {r}u), i32((p.n0 + n) * p.cout + co));",
+                f"            store4(base, x0, a{c}_{r}_0, b);",
+                f"            store4(base, x0 + 4u, a{c}_{r}_1, b);",
+                "        }",
+            ]
+        lines.append("    }")
+    lines.append("}")
+    return "\n".join(lines) + "\n"
+
+
 def row9_fused() -> str:
     out = row9()
 
@@ -583,6 +659,13 @@ def with_three_channel_entry(out: str) -> str:
     return out[:end] + note + entry + out[end:]
 
 
+def with_rows2_entry(out: str) -> str:
+    """The fused stride-2 file with conv_s2_r2_fused appended before its includes."""
+    at = out.index("//!include")
+    note = "// Two-row variant (see stride2_rows2_entry): five input rows per input channel feed two output rows.\n"
+    return out[:at] + note + stride2_rows2_entry() + "\n" + out[at:]
+
+
 def main() -> None:
     targets = {
         "conv2d_3x3_texture.wgsl": tiled3x3(),
@@ -592,7 +675,7 @@ def main() -> None:
         "conv2d_s2_texture.wgsl": unrolled(stride2(), "ky", 3),
         "conv2d_3x3_fused.wgsl": tiled3x3_fused(),
         "conv2d_row9_fused.wgsl": row9_fused(),
-        "conv2d_s2_fused.wgsl": unrolled(stride2_fused(), "ky", 3),
+        "conv2d_s2_fused.wgsl": with_rows2_entry(unrolled(stride2_fused(), "ky", 3)),
     }
     stale = False
     for name, text in targets.items():

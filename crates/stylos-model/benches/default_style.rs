@@ -1,6 +1,7 @@
 //! Default style networks on the current adapter: `cargo bench -p stylos-model --bench default_style
 //! [-- --json] [-- --runs=N]`. Median wall time of N runs after one warm-up, each one submission and
-//! one readback of the result. `STYLOS_PROFILE=1` prints the GPU time per kernel of one run.
+//! one readback of the result. `STYLOS_PROFILE=1` prints the GPU time per kernel of one run,
+//! `STYLOS_BENCH_RUNS=1` the time of every run.
 //! `bench/ort_default_style.py --with-wgpu` runs this next to onnxruntime.
 use std::collections::BTreeMap;
 use std::time::Instant;
@@ -30,6 +31,10 @@ fn time(ctx: &GpuContext, runs: usize, label: &str, run: &dyn Fn(&mut Batch) -> 
         out.to_f32_vec(ctx).unwrap();
         if i > 0 {
             times.push(t.elapsed().as_secs_f64() * 1e3);
+        }
+        // STYLOS_BENCH_RUNS=1: every run's time, to tell drift within a process from drift across.
+        if i > 0 && std::env::var_os("STYLOS_BENCH_RUNS").is_some() {
+            eprintln!("{label}: run {i}: {:.1} ms", times[times.len() - 1]);
         }
         if i == 0 && std::env::var_os("STYLOS_PROFILE").is_some() {
             ctx.take_timings();

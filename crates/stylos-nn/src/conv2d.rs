@@ -817,7 +817,7 @@ fn uses_subgroups(ctx: &stylos_gpu::GpuContext, path: ConvPath, geo: &Geometry) 
         && caps.subgroups
         && caps.subgroup_min_size >= 8
         && ctx.adapter_info.device_type == wgpu::DeviceType::Cpu
-        && geo.items.min(TILE_WG).is_multiple_of(8)
+        && subgroups_align(geo.items)
 }
 
 /// Output channels per invocation of the padded-input kernel `kind`.
@@ -1119,14 +1119,27 @@ pub(crate) const FUSED_PLANES: usize = 1024;
 
 /// A fused texture kernel: its file and entry point, output channels per block, packed taps per
 /// (output, input) channel pair (9 for 3×3, 81 for 9×9, 16 for the upsampling entries, whose taps
-/// are folded by [`up2_folded_weights`]), and output pixels per row of an invocation where they are
-/// not the padded kernel's.
+/// are folded by [`up2_folded_weights`]), and the output rows and columns of an invocation where they
+/// are not the padded kernel's.
 struct FusedKernel {
     file: &'static str,
     entry: String,
     m: usize,
     taps: usize,
-    pixels: Option<usize>,
+    split: Option<(usize, usize)>,
+}
+
+/// Invocations per (image, channel block) of a fused entry that computes `rows` × `pixels` outputs,
+/// and its blocks per row.
+fn fused_items(s: &Shape, rows: usize, pixels: usize) -> (usize, usize) {
+    let xb = s.wo.div_ceil(pixels);
+    (s.ho.div_ceil(rows) * xb, xb)
+}
+
+/// Whether a split into `items` invocations per channel block keeps every subgroup on one block
+/// (see [`uses_subgroups`]).
+fn subgroups_align(items: usize) -> bool {
+    items.min(TILE_WG).is_multiple_of(8)
 }
 
 /// The fused texture kernel that reads this conv's window straight from a feature-map texture
@@ -1155,7 +1168,7 @@ fn fused_kernel(
         entry,
         m,
         taps,
-        pixels: None,
+        split: None,
     };
     let fits = |m: usize, taps: usize| {
         weight_window(ctx, kind, m * s.cin * taps, cout_g.div_ceil(m)).is_some()
@@ -1168,11 +1181,10 @@ fn fused_kernel(
         {
             // Four output texels per invocation where the narrower split keeps every subgroup on
             // one channel block (see uses_subgroups), else two.
-            let pixels = 2 * TILE_P;
-            let items = s.ho.div_ceil(TILE_R) * s.wo.div_ceil(pixels);
-            Some(if items.min(TILE_WG).is_multiple_of(8) {
+            let split = (TILE_R, 2 * TILE_P);
+            Some(if subgroups_align(fused_items(s, split.0, split.1).0) {
                 FusedKernel {
-                    pixels: Some(pixels),
+                    split: Some(split),
                     ..kernel(file, format!("conv3x3_up2_m{m}x4_fused"), m, 16)
                 }
             } else {
@@ -1186,12 +1198,18 @@ fn fused_kernel(
                 kernel(file, "conv3x3_fused".into(), m, 9)
             },
         ),
-        Padded::Blocked if uniform(1) && up == 1 && planes_fit => Some(kernel(
-            "nn/conv2d_s2_fused.wgsl",
-            "conv_s2_fused".into(),
-            m,
-            9,
-        )),
+        // Two output rows per invocation where that split keeps subgroups on one block.
+        Padded::Blocked if uniform(1) && up == 1 && planes_fit => {
+            let file = "nn/conv2d_s2_fused.wgsl";
+            Some(if subgroups_align(fused_items(s, 2, TILE_P).0) {
+                FusedKernel {
+                    split: Some((2, TILE_P)),
+                    ..kernel(file, "conv_s2_r2_fused".into(), m, 9)
+                }
+            } else {
+                kernel(file, "conv_s2_fused".into(), m, 9)
+            })
+        }
         // Three channels (an RGB output) take the 4-channel entry without its unused fourth.
         Padded::Row9 if uniform(4) && up == 1 && planes_fit => Some(kernel(
             "nn/conv2d_row9_fused.wgsl",
@@ -1324,16 +1342,12 @@ fn conv_textured(
     // The wide and upsampling fused entries pack their own channel blocks and taps, with their own
     // weight window.
     let taps = fused.as_ref().map_or(s.kh * s.kw, |(_, k)| k.taps);
-    // A fused entry with wider rows per invocation splits the work into fewer items.
+    // A fused entry with more outputs per invocation splits the work into fewer items.
     let wide_geo;
-    let geo = match fused.as_ref().and_then(|(_, k)| k.pixels) {
-        Some(pixels) => {
-            let xb = s.wo.div_ceil(pixels);
-            wide_geo = Geometry {
-                xb,
-                items: s.ho.div_ceil(TILE_R) * xb,
-                ..*geo
-            };
+    let geo = match fused.as_ref().and_then(|(_, k)| k.split) {
+        Some((rows, pixels)) => {
+            let (items, xb) = fused_items(s, rows, pixels);
+            wide_geo = Geometry { xb, items, ..*geo };
             &wide_geo
         }
         None => geo,

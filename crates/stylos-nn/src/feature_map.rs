@@ -295,7 +295,7 @@ mod tests {
             padding: Padding::new(0, 1, 0, 1),
             ..Conv2dOptions::new(stride, 0)
         };
-        let cases: [Case; 20] = [
+        let cases: [Case; 22] = [
             (
                 [2, 8, 16, 30],
                 8,
@@ -443,6 +443,25 @@ mod tests {
                 1,
                 Activation::Relu,
             ),
+            // Stride 2 with two output rows per invocation (an odd number of them, a partial block of
+            // channels, zero padding) and, where that split would leave a subgroup across two
+            // channel blocks, one.
+            (
+                [1, 4, 18, 128],
+                24,
+                3,
+                Conv2dOptions::new(2, 1),
+                1,
+                Activation::Relu,
+            ),
+            (
+                [1, 8, 16, 16],
+                16,
+                3,
+                Conv2dOptions::new(2, 1).with_mode(rf),
+                1,
+                Activation::None,
+            ),
             // Four output channels of a 9×9 (three take their own entry), zero padding.
             (
                 [1, 8, 16, 36],
@@ -572,6 +591,7 @@ mod tests {
                 "conv3x3_up2_m8_fused",
                 "conv3x3_up2_m8x4_fused",
                 "conv_s2_fused",
+                "conv_s2_r2_fused",
                 "conv_row9_m8_fused",
                 "conv_row9_m4_fused",
                 "conv_row9_m3_fused",
