@@ -1114,6 +1114,9 @@ fn padded_texture(
     ctx.texture_3d([wp.div_ceil(4) as u32, hp as u32, planes as u32])
 }
 
+/// Packed taps per (output, input) channel pair of the upsampling entries (see [`up2_folded_weights`]).
+const UP2_TAPS: usize = 16;
+
 /// Planes the fused kernels' uniform block of input factors holds (16 KiB of vec4s).
 pub(crate) const FUSED_PLANES: usize = 1024;
 
@@ -1177,7 +1180,11 @@ fn fused_kernel(
     match kind {
         // The upsampling and wide entries take two input channels per loop iteration.
         Padded::Tiled3x3
-            if uniform(1) && planes_fit && up == 2 && s.cin.is_multiple_of(2) && fits(m, 16) =>
+            if uniform(1)
+                && planes_fit
+                && up == 2
+                && s.cin.is_multiple_of(2)
+                && fits(TILE_M, UP2_TAPS) =>
         {
             // Four output texels per invocation where the narrower split keeps every subgroup on
             // one channel block (see uses_subgroups), else two.
@@ -1185,10 +1192,10 @@ fn fused_kernel(
             Some(if subgroups_align(fused_items(s, split.0, split.1).0) {
                 FusedKernel {
                     split: Some(split),
-                    ..kernel(file, format!("conv3x3_up2_m{m}x4_fused"), m, 16)
+                    ..kernel(file, "conv3x3_up2_m8x4_fused".into(), TILE_M, UP2_TAPS)
                 }
             } else {
-                kernel(file, format!("conv3x3_up2_m{m}_fused"), m, 16)
+                kernel(file, "conv3x3_up2_m8_fused".into(), TILE_M, UP2_TAPS)
             })
         }
         Padded::Tiled3x3 if uniform(1) && planes_fit => Some(
@@ -1234,7 +1241,7 @@ fn up2_folded_weights(b: &mut Batch, weight: &Tensor) -> Result<Tensor> {
             weight.shape()
         )));
     };
-    let total = cout * cin * 16;
+    let total = cout * cin * UP2_TAPS;
     let folded = Tensor::zeros(b.ctx(), &[cout, cin, 4, 4], DType::F32)?;
     let k = b.ctx().kernel("nn/conv2d_pack.wgsl", "up2_taps", &[])?;
     let params = Params::new()
@@ -1375,7 +1382,7 @@ fn conv_textured(
         o.groups
     );
     let uniform = weight.derived(b, &key, |b| {
-        if taps == 16 {
+        if taps == UP2_TAPS {
             let folded = up2_folded_weights(b, weight)?;
             pack_weights(b, &folded, o.groups, m, uniform_len)
         } else {
