@@ -916,7 +916,17 @@ fn conv_padded(
         return Ok(true);
     }
     let kind = Padded::pick(s, o);
-    let geo = Geometry::new(kind, s, o);
+    let mut geo = Geometry::new(kind, s, o);
+    // A 3×3 depthwise conv of stride 1 or 2 takes the kernel that loads whole vec4s of padded rows,
+    // so its rows are a whole number of them and reach every invocation's window.
+    let dw3x3 = kind == Padded::PerChannel
+        && (s.kh, s.kw) == (3, 3)
+        && s.cout == o.groups
+        && s.cin == o.groups
+        && matches!(o.stride, (1, 1) | (2, 2));
+    if dw3x3 {
+        geo.wp = geo.wp.max(8 * geo.xb * o.stride.1 + 4).next_multiple_of(4);
+    }
     let subgroup = uses_subgroups(ctx, path, &geo);
     let Some(chunk) = padded_chunk(ctx, kind, s, o, &geo, chunk_limit) else {
         return Ok(false);
@@ -952,6 +962,11 @@ fn conv_padded(
             };
             ctx.kernel(file, &entry, &act)?
         }
+        Padded::PerChannel if dw3x3 => ctx.kernel(
+            "nn/conv2d_dw3x3.wgsl",
+            &format!("conv_dw3x3_s{}", o.stride.0),
+            &act,
+        )?,
         Padded::PerChannel => ctx.kernel("nn/conv2d_dw.wgsl", "conv_dw", &act)?,
     };
     let placeholder = ctx.placeholder();
@@ -1877,6 +1892,34 @@ mod tests {
                 (3, 3),
                 false,
                 Conv2dOptions::new(2, 1).with_groups(4).with_mode(r),
+            ),
+            // 3×3 depthwise on the vec4 kernel: several blocks of 8 per row, stride 1 and 2, TF
+            // "SAME" padding (bottom and right only, as the style predictor's), odd sizes.
+            case(
+                [1, 5, 6, 37],
+                5,
+                (3, 3),
+                true,
+                Conv2dOptions::new(1, 1)
+                    .with_groups(5)
+                    .with_activation(Activation::Relu6),
+            ),
+            case(
+                [2, 3, 9, 35],
+                3,
+                (3, 3),
+                false,
+                Conv2dOptions {
+                    padding: Padding::new(0, 1, 0, 1),
+                    ..Conv2dOptions::new(2, 0).with_groups(3)
+                },
+            ),
+            case(
+                [1, 4, 8, 16],
+                4,
+                (3, 3),
+                true,
+                Conv2dOptions::new(2, 1).with_groups(4),
             ),
             // Channel multiplier 2: two output channels per single-channel group.
             case(
