@@ -50,8 +50,15 @@ pub struct Tensor {
     derived: Option<DerivedCache>,
 }
 
-/// Tensors derived from a constant tensor, by key.
-type DerivedCache = std::sync::Arc<std::sync::Mutex<Vec<(String, Tensor)>>>;
+/// What is derived from a constant tensor: a tensor or a texture.
+#[derive(Clone, Debug)]
+enum Derived {
+    Tensor(Tensor),
+    Texture(std::sync::Arc<crate::PooledTexture>),
+}
+
+/// Tensors and textures derived from a constant tensor, by key.
+type DerivedCache = std::sync::Arc<std::sync::Mutex<Vec<(String, Derived)>>>;
 
 fn numel(shape: &[usize]) -> usize {
     shape.iter().product()
@@ -296,6 +303,37 @@ impl Tensor {
         key: &str,
         make: impl FnOnce(&mut crate::Batch) -> Result<Tensor>,
     ) -> Result<Tensor> {
+        match self.derived_any(b, key, |b| make(b).map(Derived::Tensor))? {
+            Derived::Tensor(t) => Ok(t),
+            Derived::Texture(_) => Err(GpuError::Shape(format!(
+                "what is derived as '{key}' is a texture, not a tensor"
+            ))),
+        }
+    }
+
+    /// As [`Tensor::derived`], for a texture that `make` writes from this tensor's contents (weights
+    /// laid out for texture loads, say). The cache holds the texture, so the pool never hands it out
+    /// while the constant lives.
+    pub fn derived_texture(
+        &self,
+        b: &mut crate::Batch,
+        key: &str,
+        make: impl FnOnce(&mut crate::Batch) -> Result<std::sync::Arc<crate::PooledTexture>>,
+    ) -> Result<std::sync::Arc<crate::PooledTexture>> {
+        match self.derived_any(b, key, |b| make(b).map(Derived::Texture))? {
+            Derived::Texture(t) => Ok(t),
+            Derived::Tensor(_) => Err(GpuError::Shape(format!(
+                "what is derived as '{key}' is a tensor, not a texture"
+            ))),
+        }
+    }
+
+    fn derived_any(
+        &self,
+        b: &mut crate::Batch,
+        key: &str,
+        make: impl FnOnce(&mut crate::Batch) -> Result<Derived>,
+    ) -> Result<Derived> {
         let Some(cache) = &self.derived else {
             return make(b);
         };

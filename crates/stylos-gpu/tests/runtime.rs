@@ -227,3 +227,37 @@ fn a_constant_tensor_derives_once_and_keeps_it_past_a_dropped_batch() {
     b.submit().unwrap();
     assert_eq!(two.to_u32_vec(&ctx).unwrap(), want);
 }
+
+#[test]
+fn a_constant_tensor_keeps_a_derived_texture_out_of_the_pool() {
+    let ctx = ctx();
+    let calls = std::cell::Cell::new(0);
+    let make = |b: &mut Batch| {
+        calls.set(calls.get() + 1);
+        Ok(b.ctx().texture_3d([2, 3, 4]))
+    };
+    let source = Tensor::zeros(&ctx, &[16], DType::F32)
+        .unwrap()
+        .into_constant();
+    let mut b = Batch::new(&ctx);
+    let first = source.derived_texture(&mut b, "texture", make).unwrap();
+    let again = source.derived_texture(&mut b, "texture", make).unwrap();
+    assert_eq!(calls.get(), 1);
+    assert!(std::sync::Arc::ptr_eq(&first, &again));
+    // The cache holds it, so the pool hands out another texture of that size while it lives.
+    drop((first, again));
+    let other = ctx.texture_3d([2, 3, 4]);
+    let kept = source.derived_texture(&mut b, "texture", make).unwrap();
+    assert!(!std::sync::Arc::ptr_eq(&other, &kept));
+    // A key names one kind of result: asking for a tensor under a texture's key is an error.
+    assert!(
+        source
+            .derived(&mut b, "texture", |b| Tensor::zeros(
+                b.ctx(),
+                &[1],
+                DType::F32
+            ))
+            .is_err()
+    );
+    b.submit().unwrap();
+}

@@ -138,6 +138,24 @@ fn main() {
             o: Conv2dOptions::new(1, 0),
         },
         Shape {
+            name: "1x1 960->320 8x8 (style predictor b16 project)",
+            x: [1, 960, 8, 8],
+            w: [320, 960, 1, 1],
+            o: Conv2dOptions::new(1, 0),
+        },
+        Shape {
+            name: "1x1 96->576 16x16 relu6 (style predictor b11 expand)",
+            x: [1, 96, 16, 16],
+            w: [576, 96, 1, 1],
+            o: Conv2dOptions::new(1, 0).with_activation(Activation::Relu6),
+        },
+        Shape {
+            name: "1x1 16->96 128x128 relu6 (style predictor b1 expand)",
+            x: [1, 16, 128, 128],
+            w: [96, 16, 1, 1],
+            o: Conv2dOptions::new(1, 0).with_activation(Activation::Relu6),
+        },
+        Shape {
             name: "3x3 depthwise 96 128x128",
             x: [1, 96, 128, 128],
             w: [96, 1, 3, 3],

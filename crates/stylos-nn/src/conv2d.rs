@@ -421,7 +421,7 @@ fn conv2d_impl(
         return Ok(out);
     }
     let done = path != ConvPath::General
-        && (conv_pointwise(b, x, weight, bias, o, &s, &out)?
+        && (conv_pointwise(b, x, weight, bias, o, &s, &out, path)?
             || conv_padded(b, x, None, weight, bias, o, &s, &out, chunk_limit, path)?);
     if !done {
         conv_general(b, x, weight, bias, o, &s, &out)?;
@@ -549,9 +549,11 @@ pub(crate) fn work_groups(n: usize, items: usize, nblk: usize) -> u64 {
     (n * items.div_ceil(TILE_WG) * nblk.div_ceil(TILE_WG / span)) as u64
 }
 
-/// Records the 1×1 kernel, which reads the input in place; `Ok(false)` when the case is not a
-/// stride-1 unpadded 1×1 convolution on planes of a multiple of 4 pixels with at least 3 output
-/// channels per group, or the packed weights would not fit a binding.
+/// Records a 1×1 kernel; `Ok(false)` when the case is not a stride-1 unpadded 1×1 convolution on
+/// planes of a multiple of 4 pixels with at least 3 output channels per group, or the packed weights
+/// would not fit a binding. On CPU adapters (subgroups of 8 sharing a channel block) the kernels with
+/// 32 output channels per invocation that share each input channel's weights by subgroup broadcast:
+/// from textures where the rows are whole texels, else reading the input in place.
 #[allow(clippy::too_many_arguments)]
 fn conv_pointwise(
     b: &mut Batch,
@@ -561,29 +563,43 @@ fn conv_pointwise(
     o: &Conv2dOptions,
     s: &Shape,
     out: &Tensor,
+    path: ConvPath,
 ) -> Result<bool> {
     let (cin_g, cout_g) = (s.cin / o.groups, s.cout / o.groups);
     let hw = s.h * s.w;
-    let ncob = cout_g.div_ceil(POINTWISE_M);
-    let nblk = o.groups * ncob;
-    let packed_bytes = (nblk * POINTWISE_M * cin_g * 4) as u64;
     if (s.kh, s.kw) != (1, 1)
         || o.stride != (1, 1)
         || o.padding != Padding::default()
         || !hw.is_multiple_of(4)
         || cout_g <= 2
-        || packed_bytes > b.ctx().max_binding_bytes()
     {
         return Ok(false);
     }
-    let key = format!("conv pack: m {POINTWISE_M}, groups {}", o.groups);
-    let packed = weight.derived(b, &key, |b| {
-        pack_weights(b, weight, o.groups, POINTWISE_M, 0)
-    })?;
-    let k = b
-        .ctx()
-        .kernel("nn/conv2d_1x1.wgsl", "conv1x1", &act_constant(o.activation))?;
     let items = hw.div_ceil(POINTWISE_P);
+    let subgroup = uses_subgroups(b.ctx(), path, items);
+    if subgroup && path == ConvPath::Auto && pointwise_texture_fits(b.ctx(), s, o) {
+        conv_pointwise_texture(b, x, weight, bias, o, s, out)?;
+        return Ok(true);
+    }
+    let m = if subgroup {
+        POINTWISE_TEXTURE_M
+    } else {
+        POINTWISE_M
+    };
+    let ncob = cout_g.div_ceil(m);
+    let nblk = o.groups * ncob;
+    if (nblk * m * cin_g * 4) as u64 > b.ctx().max_binding_bytes() {
+        return Ok(false);
+    }
+    let key = format!("conv pack: m {m}, groups {}", o.groups);
+    let packed = weight.derived(b, &key, |b| pack_weights(b, weight, o.groups, m, 0))?;
+    let act = act_constant(o.activation);
+    let k = if subgroup {
+        b.ctx()
+            .kernel("nn/conv2d_1x1_subgroup.wgsl", "conv1x1_subgroup", &act)?
+    } else {
+        b.ctx().kernel("nn/conv2d_1x1.wgsl", "conv1x1", &act)?
+    };
     let params = Params::new()
         .u(s.cin)
         .u(cin_g)
@@ -606,6 +622,89 @@ fn conv_pointwise(
         Grid::linear(work_groups(s.n, items, nblk)),
     )?;
     Ok(true)
+}
+
+/// Output channels per invocation of the CPU-adapter 1×1 kernels (nn/conv2d_1x1_texture.wgsl,
+/// nn/conv2d_1x1_subgroup.wgsl).
+const POINTWISE_TEXTURE_M: usize = 32;
+
+/// Whether the texture 1×1 kernel takes this conv: rows of whole texels, and the input feature map
+/// and the weight texture (8 texels per channel block and input channel) within the texture limits.
+fn pointwise_texture_fits(ctx: &stylos_gpu::GpuContext, s: &Shape, o: &Conv2dOptions) -> bool {
+    let max = ctx.limits.max_texture_dimension_3d as usize;
+    let nblk = o.groups * (s.cout / o.groups).div_ceil(POINTWISE_TEXTURE_M);
+    s.w.is_multiple_of(4)
+        && TextureTensor::fits(ctx, [s.n, s.cin, s.h, s.w])
+        && s.cin / o.groups <= max
+        && nblk <= max
+}
+
+/// The 1×1 conv on CPU adapters: the input copied into a feature-map texture and the weights laid out
+/// as a texture (made once for constant weights), so that the kernel's loads are gathers.
+fn conv_pointwise_texture(
+    b: &mut Batch,
+    x: &Tensor,
+    weight: &Tensor,
+    bias: Option<&Tensor>,
+    o: &Conv2dOptions,
+    s: &Shape,
+    out: &Tensor,
+) -> Result<()> {
+    let m = POINTWISE_TEXTURE_M;
+    let (cin_g, cout_g) = (s.cin / o.groups, s.cout / o.groups);
+    let hw = s.h * s.w;
+    let ncob = cout_g.div_ceil(m);
+    let nblk = o.groups * ncob;
+    let key = format!("conv 1x1 weight texture: m {m}, groups {}", o.groups);
+    let wt = weight.derived_texture(b, &key, |b| {
+        let packed = pack_weights(b, weight, o.groups, m, 0)?;
+        let size = [(m / 4) as u32, cin_g as u32, nblk as u32];
+        let t = b.ctx().texture_3d(size);
+        let k = b
+            .ctx()
+            .kernel("nn/vec4_texture.wgsl", "vec4s_to_texture", &[])?;
+        let params = Params::new().u(m / 4).u(cin_g).u(nblk).u(0);
+        let texels = (m / 4 * cin_g * nblk) as u64;
+        b.dispatch_bindings(
+            &k,
+            params.bytes(),
+            &[Binding::Tensor(&packed), Binding::Texture(&t.view)],
+            Grid::cover(texels, 256),
+        )?;
+        Ok(t)
+    })?;
+    let xt = texture_from_tensor(b, x)?;
+    let k = b.ctx().kernel(
+        "nn/conv2d_1x1_texture.wgsl",
+        "conv1x1_texture",
+        &act_constant(o.activation),
+    )?;
+    let items = hw.div_ceil(POINTWISE_P);
+    let params = Params::new()
+        .u(s.cin)
+        .u(cin_g)
+        .u(s.cout)
+        .u(cout_g)
+        .u(hw)
+        .u(hw / 4)
+        .u(items)
+        .u(ncob)
+        .u(nblk)
+        .u(s.n)
+        .u(bias.is_some() as usize)
+        .u(s.w / 4);
+    let placeholder = b.ctx().placeholder();
+    b.dispatch_bindings(
+        &k,
+        params.bytes(),
+        &[
+            Binding::Texture(xt.view()),
+            Binding::Texture(&wt.view),
+            Binding::Tensor(bias.unwrap_or(&placeholder)),
+            Binding::Tensor(out),
+        ],
+        Grid::linear(work_groups(s.n, items, nblk)),
+    )
 }
 
 /// Copies images `n0..n0 + count` of `x` into `dst`, `[count, C, hp, wp]`, with `pad` on the sides (zero
@@ -811,13 +910,13 @@ impl Geometry {
 /// Whether the subgroup variants serve this conv: they share weights by broadcast, so every subgroup
 /// must work on one channel block (conv_work gives each block min(items, 64) consecutive lanes). Only
 /// CPU adapters gain from it (GPUs load uniform weights once per subgroup anyway).
-fn uses_subgroups(ctx: &stylos_gpu::GpuContext, path: ConvPath, geo: &Geometry) -> bool {
+fn uses_subgroups(ctx: &stylos_gpu::GpuContext, path: ConvPath, items: usize) -> bool {
     let caps = &ctx.caps;
     matches!(path, ConvPath::Auto | ConvPath::Buffers)
         && caps.subgroups
         && caps.subgroup_min_size >= 8
         && ctx.adapter_info.device_type == wgpu::DeviceType::Cpu
-        && subgroups_align(geo.items)
+        && subgroups_align(items)
 }
 
 /// Output channels per invocation of the padded-input kernel `kind`.
@@ -864,7 +963,7 @@ fn texture_plan(
     let kind = Padded::pick(s, o);
     let geo = Geometry::new(kind, s, o);
     let eligible = path == ConvPath::Auto
-        && uses_subgroups(ctx, path, &geo)
+        && uses_subgroups(ctx, path, geo.items)
         && (matches!(kind, Padded::Tiled3x3 | Padded::Row9) || is_stride2_3x3(kind, s, o));
     if !eligible {
         return None;
@@ -927,10 +1026,22 @@ fn conv_padded(
     if dw3x3 {
         geo.wp = geo.wp.max(8 * geo.xb * o.stride.1 + 4).next_multiple_of(4);
     }
-    let subgroup = uses_subgroups(ctx, path, &geo);
-    let Some(chunk) = padded_chunk(ctx, kind, s, o, &geo, chunk_limit) else {
+    let subgroup = uses_subgroups(ctx, path, geo.items);
+    let Some(mut chunk) = padded_chunk(ctx, kind, s, o, &geo, chunk_limit) else {
         return Ok(false);
     };
+    // On CPU adapters the depthwise 3×3 kernel reads its padded input from a texture (gathers, where
+    // storage loads run lane by lane).
+    let max_3d = ctx.limits.max_texture_dimension_3d as usize;
+    let dw_texture = dw3x3
+        && path == ConvPath::Auto
+        && ctx.adapter_info.device_type == wgpu::DeviceType::Cpu
+        && geo.wp / 4 <= max_3d
+        && geo.hp <= max_3d
+        && s.cin <= max_3d;
+    if dw_texture {
+        chunk = chunk.min(max_3d / s.cin).max(1);
+    }
     let (cin_g, cout_g) = (s.cin / o.groups, s.cout / o.groups);
     let m = block_channels(kind, cout_g);
     let ncob = cout_g.div_ceil(m);
@@ -963,7 +1074,11 @@ fn conv_padded(
             ctx.kernel(file, &entry, &act)?
         }
         Padded::PerChannel if dw3x3 => ctx.kernel(
-            "nn/conv2d_dw3x3.wgsl",
+            if dw_texture {
+                "nn/conv2d_dw3x3_texture.wgsl"
+            } else {
+                "nn/conv2d_dw3x3.wgsl"
+            },
             &format!("conv_dw3x3_s{}", o.stride.0),
             &act,
         )?,
@@ -973,11 +1088,35 @@ fn conv_padded(
     let bias_t = bias.unwrap_or(&placeholder);
     let has_bias = bias.is_some() as usize;
     let act = o.activation.code() as usize;
-    let padded = Tensor::zeros(ctx, &[chunk, s.cin, geo.hp, geo.wp], DType::F32)?;
+    let (padded, padded_texture) = if dw_texture {
+        let t = padded_texture(ctx, geo.wp, geo.hp, chunk * s.cin);
+        (placeholder.clone(), Some(t))
+    } else {
+        let t = Tensor::zeros(ctx, &[chunk, s.cin, geo.hp, geo.wp], DType::F32)?;
+        (t, None)
+    };
     let mut n0 = 0;
     while n0 < s.n {
         let nc = chunk.min(s.n - n0);
-        pad_images(b, x, transform, &padded, n0, nc, o.padding, o.mode)?;
+        match &padded_texture {
+            Some(t) => {
+                let pass = PadPass {
+                    c: s.cin,
+                    h: s.h,
+                    w: s.w,
+                    hp: geo.hp,
+                    wp: geo.wp,
+                    n0,
+                    count: nc,
+                    pad: o.padding,
+                    mode: o.mode,
+                };
+                let identity = InputTransform::default();
+                let t_in = transform.unwrap_or(&identity);
+                pad_transformed(b, x, t_in, Binding::Texture(&t.view), &pass)?;
+            }
+            None => pad_images(b, x, transform, &padded, n0, nc, o.padding, o.mode)?,
+        }
         let params = match kind {
             Padded::PerChannel => Params::new()
                 .u(s.cin)
@@ -1009,10 +1148,19 @@ fn conv_padded(
             }
         };
         let groups = work_groups(nc, geo.items, nblk);
-        b.dispatch(
+        let input = match &padded_texture {
+            Some(t) => Binding::Texture(&t.view),
+            None => Binding::Tensor(&padded),
+        };
+        b.dispatch_bindings(
             &conv,
             params.bytes(),
-            &[&padded, &packed, bias_t, out],
+            &[
+                input,
+                Binding::Tensor(&packed),
+                Binding::Tensor(bias_t),
+                Binding::Tensor(out),
+            ],
             Grid::linear(groups),
         )?;
         n0 += nc;
@@ -1958,6 +2106,17 @@ mod tests {
                 z.with_activation(Activation::Relu),
             ),
             case([1, 33, 8, 8], 17, (1, 1), false, z),
+            // The subgroup 1x1 kernel (items a multiple of 8): odd and even input channels,
+            // partial channel blocks, several images, groups, more items than a workgroup.
+            case(
+                [2, 24, 16, 16],
+                40,
+                (1, 1),
+                true,
+                z.with_activation(Activation::Relu6),
+            ),
+            case([1, 16, 8, 32], 16, (1, 1), true, z.with_groups(2)),
+            case([1, 5, 32, 32], 20, (1, 1), false, z),
             case([1, 8, 2, 6], 12, (1, 1), true, z.with_groups(2)),
             case([3, 1, 2, 2], 3, (1, 1), true, z),
             // Rows of whole vec4s: reflect pads of 1 and 4, a pad of 3 on a 4-wide row, and the

@@ -1,7 +1,5 @@
 //! The generated conv kernels (`conv2d_row9*.wgsl`, `conv2d_3x3_subgroup.wgsl`, the `*_texture.wgsl` and
-//! `*_fused.wgsl`
-//! kernels) are what their
-//! generators in `tools/` write, so an edit to a generator or to `conv2d_3x3.wgsl` cannot leave a
+//! `*_fused.wgsl` kernels, the CPU-adapter 1x1 kernels) are what their generators in `tools/` write, so an edit to a generator or to `conv2d_3x3.wgsl` cannot leave a
 //! stale copy behind. Needs `python3` (skipped with a line without it).
 use std::process::Command;
 
@@ -17,6 +15,7 @@ fn generated_kernels_are_up_to_date() {
         "gen_conv_wide_row.py",
         "gen_conv3x3_subgroup.py",
         "gen_conv_texture.py",
+        "gen_conv1x1.py",
     ] {
         let out = Command::new("python3")
             .arg(format!("{tools}/{script}"))
