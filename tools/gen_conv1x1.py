@@ -138,17 +138,34 @@ def texture_kernel():
         "// subgroup (one texel per lane) and shared with subgroupBroadcast. Needs subgroups of at least 8",
         f"// lanes that share one channel block. {STEP} input channels per step, so that each accumulator takes",
         f"// {STEP} multiply-adds between its loads and stores where the driver keeps it in memory.",
+        "// conv1x1_texture writes a buffer, conv1x1_texture_map a feature-map texture of the output's shape.",
         PARAMS.format(last="w4").rstrip("\n"),
         "@group(0) @binding(1) var xt: texture_storage_3d<rgba32float, read>;",
         "// Texel (q, ci, blk): output channels 4q .. 4q + 3 of channel block blk for input channel ci.",
         "@group(0) @binding(2) var wt: texture_storage_3d<rgba32float, read>;",
         COMMON.rstrip("\n"),
+        "@group(0) @binding(5) var out_map: texture_storage_3d<rgba32float, write>;",
         "",
         "// Texel t of a plane as (column texel, row).",
         "fn texel_at(t: u32) -> vec2i {",
         "    return vec2i(i32(t % p.w4), i32(t / p.w4));",
         "}",
-        ENTRY.format(name="conv1x1_texture").rstrip("\n"),
+        "",
+        "// Texel q of channel c of the output map (skipped past the plane's end: hw4 odd).",
+        "fn store_texel(acc: ptr<function, array<vec4f, 64>>, c: u32, h: u32, g: u32, cob: u32, n: u32, q: u32) {",
+        "    if (cob * 32u + c < p.cout_g && q < p.hw4) {",
+        "        let co = g * p.cout_g + cob * 32u + c;",
+        "        let y = (*acc)[2u * c + h] + vec4f(select(0.0, bias[co], p.has_bias != 0u));",
+        "        let at = texel_at(q);",
+        "        textureStore(out_map, vec3i(at.x, at.y, i32(n * p.cout + co)), vec4f(activate(y.x, ACT), activate(y.y, ACT), activate(y.z, ACT), activate(y.w, ACT)));",
+        "    }",
+        "}",
+        "",
+        "// The 32 channels x 8 pixels of the invocation's item: acc[2c + h] = pixels 4h .. 4h + 3 of channel c.",
+        "fn accumulate(wk: ConvWork, lane: u32) -> array<vec4f, 64> {",
+        "    let g = wk.blk / p.ncob;",
+        "    let q0 = wk.item * 2u;",
+        "    var acc: array<vec4f, 64>;",
         "    // The last item of a plane may reach past its end: clamp, the extra pixels are not stored.",
         "    let t0 = texel_at(min(q0, p.hw4 - 1u));",
         "    let t1 = texel_at(min(q0 + 1u, p.hw4 - 1u));",
@@ -174,10 +191,29 @@ def texture_kernel():
         "        let v1 = textureLoad(xt, vec3i(t1.x, t1.y, z));",
     ]
     out += macs(["gt_"], [["v0", "v1"]])
-    out.append("    }")
-    out.append(TAIL.rstrip("\n"))
-    out += stores()
-    out.append("}")
+    out += ["    }", "    return acc;", "}"]
+    for name in ["conv1x1_texture", "conv1x1_texture_map"]:
+        out += [
+            "",
+            "@compute @workgroup_size(64)",
+            f"fn {name}(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u, @builtin(local_invocation_index) li: u32, @builtin(subgroup_invocation_id) lane: u32) {{",
+            "    let wk = conv_work(wg.x + wg.y * nwg.x, li, WG, p.items, p.nblk, p.n_img);",
+            "    var acc = accumulate(wk, lane);",
+            "    if (!wk.valid) {",
+            "        return;",
+            "    }",
+            "    let g = wk.blk / p.ncob;",
+            "    let cob = wk.blk % p.ncob;",
+        ]
+        if name == "conv1x1_texture":
+            out.append("    let x0 = wk.item * 8u;")
+            out += stores()
+        else:
+            out.append("    let q0 = wk.item * 2u;")
+            for c in range(M):
+                for h in range(2):
+                    out.append(f"    store_texel(&acc, {c}u, {h}u, g, cob, wk.n, q0 + {h}u);")
+        out.append("}")
     return "\n".join(out) + "\n" + INCLUDES
 
 

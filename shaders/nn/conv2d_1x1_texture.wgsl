@@ -7,6 +7,7 @@
 // subgroup (one texel per lane) and shared with subgroupBroadcast. Needs subgroups of at least 8
 // lanes that share one channel block. 4 input channels per step, so that each accumulator takes
 // 4 multiply-adds between its loads and stores where the driver keeps it in memory.
+// conv1x1_texture writes a buffer, conv1x1_texture_map a feature-map texture of the output's shape.
 struct Params {
     cin: u32, cin_g: u32, cout: u32, cout_g: u32,
     hw: u32, hw4: u32, items: u32, ncob: u32,
@@ -41,17 +42,26 @@ fn store_channel(acc: ptr<function, array<vec4f, 64>>, c: u32, g: u32, cob: u32,
         store4(base, x0 + 4u, (*acc)[2u * c + 1u], b);
     }
 }
+@group(0) @binding(5) var out_map: texture_storage_3d<rgba32float, write>;
 
 // Texel t of a plane as (column texel, row).
 fn texel_at(t: u32) -> vec2i {
     return vec2i(i32(t % p.w4), i32(t / p.w4));
 }
 
-@compute @workgroup_size(64)
-fn conv1x1_texture(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u, @builtin(local_invocation_index) li: u32, @builtin(subgroup_invocation_id) lane: u32) {
-    let wk = conv_work(wg.x + wg.y * nwg.x, li, WG, p.items, p.nblk, p.n_img);
+// Texel q of channel c of the output map (skipped past the plane's end: hw4 odd).
+fn store_texel(acc: ptr<function, array<vec4f, 64>>, c: u32, h: u32, g: u32, cob: u32, n: u32, q: u32) {
+    if (cob * 32u + c < p.cout_g && q < p.hw4) {
+        let co = g * p.cout_g + cob * 32u + c;
+        let y = (*acc)[2u * c + h] + vec4f(select(0.0, bias[co], p.has_bias != 0u));
+        let at = texel_at(q);
+        textureStore(out_map, vec3i(at.x, at.y, i32(n * p.cout + co)), vec4f(activate(y.x, ACT), activate(y.y, ACT), activate(y.z, ACT), activate(y.w, ACT)));
+    }
+}
+
+// The 32 channels x 8 pixels of the invocation's item: acc[2c + h] = pixels 4h .. 4h + 3 of channel c.
+fn accumulate(wk: ConvWork, lane: u32) -> array<vec4f, 64> {
     let g = wk.blk / p.ncob;
-    let cob = wk.blk % p.ncob;
     let q0 = wk.item * 2u;
     var acc: array<vec4f, 64>;
     // The last item of a plane may reach past its end: clamp, the extra pixels are not stored.
@@ -250,10 +260,19 @@ fn conv1x1_texture(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nw
         acc[62] = fma(vec4f(gt_7.w), v0, acc[62]);
         acc[63] = fma(vec4f(gt_7.w), v1, acc[63]);
     }
+    return acc;
+}
+
+@compute @workgroup_size(64)
+fn conv1x1_texture(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u, @builtin(local_invocation_index) li: u32, @builtin(subgroup_invocation_id) lane: u32) {
+    let wk = conv_work(wg.x + wg.y * nwg.x, li, WG, p.items, p.nblk, p.n_img);
+    var acc = accumulate(wk, lane);
     if (!wk.valid) {
         return;
     }
-    let x0 = q0 * 4u;
+    let g = wk.blk / p.ncob;
+    let cob = wk.blk % p.ncob;
+    let x0 = wk.item * 8u;
     store_channel(&acc, 0u, g, cob, wk.n, x0);
     store_channel(&acc, 1u, g, cob, wk.n, x0);
     store_channel(&acc, 2u, g, cob, wk.n, x0);
@@ -286,6 +305,82 @@ fn conv1x1_texture(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nw
     store_channel(&acc, 29u, g, cob, wk.n, x0);
     store_channel(&acc, 30u, g, cob, wk.n, x0);
     store_channel(&acc, 31u, g, cob, wk.n, x0);
+}
+
+@compute @workgroup_size(64)
+fn conv1x1_texture_map(@builtin(workgroup_id) wg: vec3u, @builtin(num_workgroups) nwg: vec3u, @builtin(local_invocation_index) li: u32, @builtin(subgroup_invocation_id) lane: u32) {
+    let wk = conv_work(wg.x + wg.y * nwg.x, li, WG, p.items, p.nblk, p.n_img);
+    var acc = accumulate(wk, lane);
+    if (!wk.valid) {
+        return;
+    }
+    let g = wk.blk / p.ncob;
+    let cob = wk.blk % p.ncob;
+    let q0 = wk.item * 2u;
+    store_texel(&acc, 0u, 0u, g, cob, wk.n, q0 + 0u);
+    store_texel(&acc, 0u, 1u, g, cob, wk.n, q0 + 1u);
+    store_texel(&acc, 1u, 0u, g, cob, wk.n, q0 + 0u);
+    store_texel(&acc, 1u, 1u, g, cob, wk.n, q0 + 1u);
+    store_texel(&acc, 2u, 0u, g, cob, wk.n, q0 + 0u);
+    store_texel(&acc, 2u, 1u, g, cob, wk.n, q0 + 1u);
+    store_texel(&acc, 3u, 0u, g, cob, wk.n, q0 + 0u);
+    store_texel(&acc, 3u, 1u, g, cob, wk.n, q0 + 1u);
+    store_texel(&acc, 4u, 0u, g, cob, wk.n, q0 + 0u);
+    store_texel(&acc, 4u, 1u, g, cob, wk.n, q0 + 1u);
+    store_texel(&acc, 5u, 0u, g, cob, wk.n, q0 + 0u);
+    store_texel(&acc, 5u, 1u, g, cob, wk.n, q0 + 1u);
+    store_texel(&acc, 6u, 0u, g, cob, wk.n, q0 + 0u);
+    store_texel(&acc, 6u, 1u, g, cob, wk.n, q0 + 1u);
+    store_texel(&acc, 7u, 0u, g, cob, wk.n, q0 + 0u);
+    store_texel(&acc, 7u, 1u, g, cob, wk.n, q0 + 1u);
+    store_texel(&acc, 8u, 0u, g, cob, wk.n, q0 + 0u);
+    store_texel(&acc, 8u, 1u, g, cob, wk.n, q0 + 1u);
+    store_texel(&acc, 9u, 0u, g, cob, wk.n, q0 + 0u);
+    store_texel(&acc, 9u, 1u, g, cob, wk.n, q0 + 1u);
+    store_texel(&acc, 10u, 0u, g, cob, wk.n, q0 + 0u);
+    store_texel(&acc, 10u, 1u, g, cob, wk.n, q0 + 1u);
+    store_texel(&acc, 11u, 0u, g, cob, wk.n, q0 + 0u);
+    store_texel(&acc, 11u, 1u, g, cob, wk.n, q0 + 1u);
+    store_texel(&acc, 12u, 0u, g, cob, wk.n, q0 + 0u);
+    store_texel(&acc, 12u, 1u, g, cob, wk.n, q0 + 1u);
+    store_texel(&acc, 13u, 0u, g, cob, wk.n, q0 + 0u);
+    store_texel(&acc, 13u, 1u, g, cob, wk.n, q0 + 1u);
+    store_texel(&acc, 14u, 0u, g, cob, wk.n, q0 + 0u);
+    store_texel(&acc, 14u, 1u, g, cob, wk.n, q0 + 1u);
+    store_texel(&acc, 15u, 0u, g, cob, wk.n, q0 + 0u);
+    store_texel(&acc, 15u, 1u, g, cob, wk.n, q0 + 1u);
+    store_texel(&acc, 16u, 0u, g, cob, wk.n, q0 + 0u);
+    store_texel(&acc, 16u, 1u, g, cob, wk.n, q0 + 1u);
+    store_texel(&acc, 17u, 0u, g, cob, wk.n, q0 + 0u);
+    store_texel(&acc, 17u, 1u, g, cob, wk.n, q0 + 1u);
+    store_texel(&acc, 18u, 0u, g, cob, wk.n, q0 + 0u);
+    store_texel(&acc, 18u, 1u, g, cob, wk.n, q0 + 1u);
+    store_texel(&acc, 19u, 0u, g, cob, wk.n, q0 + 0u);
+    store_texel(&acc, 19u, 1u, g, cob, wk.n, q0 + 1u);
+    store_texel(&acc, 20u, 0u, g, cob, wk.n, q0 + 0u);
+    store_texel(&acc, 20u, 1u, g, cob, wk.n, q0 + 1u);
+    store_texel(&acc, 21u, 0u, g, cob, wk.n, q0 + 0u);
+    store_texel(&acc, 21u, 1u, g, cob, wk.n, q0 + 1u);
+    store_texel(&acc, 22u, 0u, g, cob, wk.n, q0 + 0u);
+    store_texel(&acc, 22u, 1u, g, cob, wk.n, q0 + 1u);
+    store_texel(&acc, 23u, 0u, g, cob, wk.n, q0 + 0u);
+    store_texel(&acc, 23u, 1u, g, cob, wk.n, q0 + 1u);
+    store_texel(&acc, 24u, 0u, g, cob, wk.n, q0 + 0u);
+    store_texel(&acc, 24u, 1u, g, cob, wk.n, q0 + 1u);
+    store_texel(&acc, 25u, 0u, g, cob, wk.n, q0 + 0u);
+    store_texel(&acc, 25u, 1u, g, cob, wk.n, q0 + 1u);
+    store_texel(&acc, 26u, 0u, g, cob, wk.n, q0 + 0u);
+    store_texel(&acc, 26u, 1u, g, cob, wk.n, q0 + 1u);
+    store_texel(&acc, 27u, 0u, g, cob, wk.n, q0 + 0u);
+    store_texel(&acc, 27u, 1u, g, cob, wk.n, q0 + 1u);
+    store_texel(&acc, 28u, 0u, g, cob, wk.n, q0 + 0u);
+    store_texel(&acc, 28u, 1u, g, cob, wk.n, q0 + 1u);
+    store_texel(&acc, 29u, 0u, g, cob, wk.n, q0 + 0u);
+    store_texel(&acc, 29u, 1u, g, cob, wk.n, q0 + 1u);
+    store_texel(&acc, 30u, 0u, g, cob, wk.n, q0 + 0u);
+    store_texel(&acc, 30u, 1u, g, cob, wk.n, q0 + 1u);
+    store_texel(&acc, 31u, 0u, g, cob, wk.n, q0 + 0u);
+    store_texel(&acc, 31u, 1u, g, cob, wk.n, q0 + 1u);
 }
 
 //!include nn/common/activation.wgsl

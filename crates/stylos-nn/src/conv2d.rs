@@ -28,6 +28,11 @@ use crate::feature_map::{FeatureMap, TextureTensor};
 use crate::instance_norm::{ChannelAffine, channel_affine};
 use crate::{activation::Activation, params::Params};
 
+mod texture_maps;
+use texture_maps::{
+    POINTWISE_TEXTURE_M, PointwiseOut, conv_pointwise_texture, pointwise_texture_fits,
+};
+
 /// How padded positions are filled.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum PadMode {
@@ -373,6 +378,12 @@ pub fn conv2d_map(
     {
         return Ok(FeatureMap::Texture(y));
     }
+    if s.n > 0
+        && transform.is_none()
+        && let Some(y) = texture_maps::conv_map(b, x, weight, bias, o, &s)?
+    {
+        return Ok(FeatureMap::Texture(y));
+    }
     let x = x.to_tensor(b)?;
     Ok(FeatureMap::Buffer(match transform {
         Some(t) => conv2d_transformed(b, &x, t, weight, bias, o)?,
@@ -578,7 +589,8 @@ fn conv_pointwise(
     let items = hw.div_ceil(POINTWISE_P);
     let subgroup = uses_subgroups(b.ctx(), path, items);
     if subgroup && path == ConvPath::Auto && pointwise_texture_fits(b.ctx(), s, o) {
-        conv_pointwise_texture(b, x, weight, bias, o, s, out)?;
+        let x = FeatureMap::Buffer(x.clone());
+        conv_pointwise_texture(b, &x, weight, bias, o, s, PointwiseOut::Buffer(out))?;
         return Ok(true);
     }
     let m = if subgroup {
@@ -622,89 +634,6 @@ fn conv_pointwise(
         Grid::linear(work_groups(s.n, items, nblk)),
     )?;
     Ok(true)
-}
-
-/// Output channels per invocation of the CPU-adapter 1×1 kernels (nn/conv2d_1x1_texture.wgsl,
-/// nn/conv2d_1x1_subgroup.wgsl).
-const POINTWISE_TEXTURE_M: usize = 32;
-
-/// Whether the texture 1×1 kernel takes this conv: rows of whole texels, and the input feature map
-/// and the weight texture (8 texels per channel block and input channel) within the texture limits.
-fn pointwise_texture_fits(ctx: &stylos_gpu::GpuContext, s: &Shape, o: &Conv2dOptions) -> bool {
-    let max = ctx.limits.max_texture_dimension_3d as usize;
-    let nblk = o.groups * (s.cout / o.groups).div_ceil(POINTWISE_TEXTURE_M);
-    s.w.is_multiple_of(4)
-        && TextureTensor::fits(ctx, [s.n, s.cin, s.h, s.w])
-        && s.cin / o.groups <= max
-        && nblk <= max
-}
-
-/// The 1×1 conv on CPU adapters: the input copied into a feature-map texture and the weights laid out
-/// as a texture (made once for constant weights), so that the kernel's loads are gathers.
-fn conv_pointwise_texture(
-    b: &mut Batch,
-    x: &Tensor,
-    weight: &Tensor,
-    bias: Option<&Tensor>,
-    o: &Conv2dOptions,
-    s: &Shape,
-    out: &Tensor,
-) -> Result<()> {
-    let m = POINTWISE_TEXTURE_M;
-    let (cin_g, cout_g) = (s.cin / o.groups, s.cout / o.groups);
-    let hw = s.h * s.w;
-    let ncob = cout_g.div_ceil(m);
-    let nblk = o.groups * ncob;
-    let key = format!("conv 1x1 weight texture: m {m}, groups {}", o.groups);
-    let wt = weight.derived_texture(b, &key, |b| {
-        let packed = pack_weights(b, weight, o.groups, m, 0)?;
-        let size = [(m / 4) as u32, cin_g as u32, nblk as u32];
-        let t = b.ctx().texture_3d(size);
-        let k = b
-            .ctx()
-            .kernel("nn/vec4_texture.wgsl", "vec4s_to_texture", &[])?;
-        let params = Params::new().u(m / 4).u(cin_g).u(nblk).u(0);
-        let texels = (m / 4 * cin_g * nblk) as u64;
-        b.dispatch_bindings(
-            &k,
-            params.bytes(),
-            &[Binding::Tensor(&packed), Binding::Texture(&t.view)],
-            Grid::cover(texels, 256),
-        )?;
-        Ok(t)
-    })?;
-    let xt = texture_from_tensor(b, x)?;
-    let k = b.ctx().kernel(
-        "nn/conv2d_1x1_texture.wgsl",
-        "conv1x1_texture",
-        &act_constant(o.activation),
-    )?;
-    let items = hw.div_ceil(POINTWISE_P);
-    let params = Params::new()
-        .u(s.cin)
-        .u(cin_g)
-        .u(s.cout)
-        .u(cout_g)
-        .u(hw)
-        .u(hw / 4)
-        .u(items)
-        .u(ncob)
-        .u(nblk)
-        .u(s.n)
-        .u(bias.is_some() as usize)
-        .u(s.w / 4);
-    let placeholder = b.ctx().placeholder();
-    b.dispatch_bindings(
-        &k,
-        params.bytes(),
-        &[
-            Binding::Texture(xt.view()),
-            Binding::Texture(&wt.view),
-            Binding::Tensor(bias.unwrap_or(&placeholder)),
-            Binding::Tensor(out),
-        ],
-        Grid::linear(work_groups(s.n, items, nblk)),
-    )
 }
 
 /// Copies images `n0..n0 + count` of `x` into `dst`, `[count, C, hp, wp]`, with `pad` on the sides (zero

@@ -3,8 +3,9 @@
 //! the bottom and right by one pixel (TensorFlow "SAME" on even sizes).
 use stylos_gpu::{Batch, GpuContext, Tensor};
 use stylos_nn::Activation;
-use stylos_nn::conv2d::{Conv2dOptions, Padding, conv2d};
-use stylos_nn::elementwise::add;
+use stylos_nn::conv2d::{Conv2dOptions, Padding, conv2d_map};
+use stylos_nn::feature_map::FeatureMap;
+use stylos_nn::instance_norm::{ChannelAffine, channel_affine_map};
 use stylos_nn::linear::{LinearOptions, linear};
 use stylos_nn::weights::WeightFile;
 
@@ -160,21 +161,26 @@ impl StylePredictor {
                 "the style predictor takes [N, 3, {STYLE_SIZE}, {STYLE_SIZE}] images, got {s:?}"
             )));
         }
-        let mut keep = |name: &str, t: &Tensor| {
+        let tracing = trace.is_some();
+        let mut keep = |name: &str, t: Tensor| {
             if let Some(v) = trace.as_deref_mut() {
-                v.push((name.to_string(), t.clone()));
+                v.push((name.to_string(), t));
             }
         };
-        let x = self.trunk(b, images, self.blocks.len(), &mut keep)?;
+        let x = self.trunk(b, images, self.blocks.len(), &|_| tracing, &mut keep)?;
         let pointwise = |act| Conv2dOptions::new(1, 0).with_activation(act);
-        let x = conv2d(
+        let x = conv2d_map(
             b,
             &x,
+            None,
             &self.head.w,
             Some(&self.head.b),
             &pointwise(Activation::Relu6),
-        )?;
-        keep("head_relu6", &x);
+        )?
+        .to_tensor(b)?;
+        if tracing {
+            keep("head_relu6", x.clone());
+        }
         // Global average pooling as a product with 1/(h·w): one small GEMM instead of a reduction
         // workgroup per channel.
         let &[n, c, h, w] = x.shape() else {
@@ -183,7 +189,9 @@ impl StylePredictor {
         let planes = x.reshape(&[n * c, h * w])?;
         let average = Tensor::from_f32(b.ctx(), &[1, h * w], &vec![1.0 / (h * w) as f32; h * w])?;
         let pooled = linear(b, &planes, &average, LinearOptions::default())?.reshape(&[n, c])?;
-        keep("pooled", &pooled);
+        if tracing {
+            keep("pooled", pooled.clone());
+        }
         let v = linear(b, &pooled, &self.bottleneck, LinearOptions::default())?;
         Ok(v.reshape(&[n, EMBEDDING_DIM])?)
     }
@@ -210,49 +218,57 @@ impl StylePredictor {
             .filter_map(|l| l.block)
             .max()
             .unwrap_or(0);
-        self.trunk(b, images, deepest + 1, &mut |name: &str, t: &Tensor| {
-            if FEATURE_LAYERS.iter().any(|l| l.name == name) {
-                taps.push(t.clone());
-            }
-        })?;
+        let wanted = |name: &str| FEATURE_LAYERS.iter().any(|l| l.name == name);
+        self.trunk(b, images, deepest + 1, &wanted, &mut |_, t| taps.push(t))?;
         Ok(taps)
     }
 
-    /// Stem and the first `blocks` inverted-residual blocks; `keep` sees every block's output.
+    /// Stem and the first `blocks` inverted-residual blocks; `keep` gets the outputs whose names
+    /// (`stem_relu6`, `block{k}_out`) `wanted` picks, in buffers. On CPU adapters the activations
+    /// stay in feature-map textures from one conv to the next.
     fn trunk(
         &self,
         b: &mut Batch,
         images: &Tensor,
         blocks: usize,
-        keep: &mut dyn FnMut(&str, &Tensor),
-    ) -> Result<Tensor> {
+        wanted: &dyn Fn(&str) -> bool,
+        keep: &mut dyn FnMut(&str, Tensor),
+    ) -> Result<FeatureMap> {
         let relu6 = Activation::Relu6;
         let pointwise = |act| Conv2dOptions::new(1, 0).with_activation(act);
+        let mut keep_map = |b: &mut Batch, name: &str, x: &FeatureMap| -> Result<()> {
+            if wanted(name) {
+                keep(name, x.to_tensor(b)?);
+            }
+            Ok(())
+        };
         let mut stem = Conv2dOptions::new(2, 0).with_activation(relu6);
         stem.padding = padding(2);
-        let mut x = conv2d(b, images, &self.stem.w, Some(&self.stem.b), &stem)?;
-        keep("stem_relu6", &x);
+        let images = FeatureMap::Buffer(images.clone());
+        let mut x = conv2d_map(b, &images, None, &self.stem.w, Some(&self.stem.b), &stem)?;
+        keep_map(b, "stem_relu6", &x)?;
         for (k, blk) in self.blocks.iter().take(blocks).enumerate() {
             let input = x.clone();
             if let Some(e) = &blk.expand {
-                x = conv2d(b, &x, &e.w, Some(&e.b), &pointwise(relu6))?;
+                x = conv2d_map(b, &x, None, &e.w, Some(&e.b), &pointwise(relu6))?;
             }
             let mut dw = Conv2dOptions::new(blk.stride, 0)
                 .with_groups(blk.channels)
                 .with_activation(relu6);
             dw.padding = padding(blk.stride);
-            x = conv2d(b, &x, &blk.dw.w, Some(&blk.dw.b), &dw)?;
-            x = conv2d(
+            x = conv2d_map(b, &x, None, &blk.dw.w, Some(&blk.dw.b), &dw)?;
+            x = conv2d_map(
                 b,
                 &x,
+                None,
                 &blk.project.w,
                 Some(&blk.project.b),
                 &pointwise(Activation::None),
             )?;
             if blk.residual {
-                x = add(b, &x, &input)?;
+                x = channel_affine_map(b, &x, &ChannelAffine::default(), Some(&input))?;
             }
-            keep(&format!("block{k}_out"), &x);
+            keep_map(b, &format!("block{k}_out"), &x)?;
         }
         Ok(x)
     }
