@@ -209,6 +209,12 @@ impl GpuContext {
         )
     }
 
+    /// Whether the adapter is a CPU driver (lavapipe, SwiftShader), which several kernels choose
+    /// variants for.
+    pub fn is_cpu(&self) -> bool {
+        self.adapter_info.device_type == wgpu::DeviceType::Cpu
+    }
+
     /// A small zero tensor to bind where an optional input (bias, residual) is absent.
     pub fn placeholder(&self) -> crate::Tensor {
         self.placeholder

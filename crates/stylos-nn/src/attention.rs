@@ -205,7 +205,7 @@ impl AttentionTuning {
     /// What the ops pick: [`Self::for_head_dim`] on CPU adapters; on GPUs, which want few registers
     /// per invocation and many invocations, 1 row × 64 (not tuned: no GPU was at hand).
     pub fn for_adapter(ctx: &GpuContext, d: usize) -> Self {
-        if ctx.adapter_info.device_type == wgpu::DeviceType::Cpu {
+        if ctx.is_cpu() {
             Self::for_head_dim(d)
         } else {
             Self {

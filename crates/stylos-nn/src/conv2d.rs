@@ -30,7 +30,7 @@ use crate::{activation::Activation, params::Params};
 
 mod texture_maps;
 use texture_maps::{
-    POINTWISE_TEXTURE_M, PointwiseOut, conv_pointwise_texture, pointwise_texture_fits,
+    POINTWISE_TEXTURE_M, PointwiseOut, conv_pointwise_texture, pointwise_on_textures,
 };
 
 /// How padded positions are filled.
@@ -560,6 +560,21 @@ pub(crate) fn work_groups(n: usize, items: usize, nblk: usize) -> u64 {
     (n * items.div_ceil(TILE_WG) * nblk.div_ceil(TILE_WG / span)) as u64
 }
 
+/// Whether a 1×1 kernel takes the conv: stride 1, unpadded, planes of a multiple of 4 pixels and at
+/// least 3 output channels per group.
+fn is_pointwise(s: &Shape, o: &Conv2dOptions) -> bool {
+    (s.kh, s.kw) == (1, 1)
+        && o.stride == (1, 1)
+        && o.padding == Padding::default()
+        && (s.h * s.w).is_multiple_of(4)
+        && s.cout / o.groups > 2
+}
+
+/// Whether the conv is 3×3 depthwise: one input channel per output channel.
+fn is_depthwise3x3(s: &Shape, o: &Conv2dOptions) -> bool {
+    (s.kh, s.kw) == (3, 3) && s.cout == o.groups && s.cin == o.groups
+}
+
 /// Records a 1×1 kernel; `Ok(false)` when the case is not a stride-1 unpadded 1×1 convolution on
 /// planes of a multiple of 4 pixels with at least 3 output channels per group, or the packed weights
 /// would not fit a binding. On CPU adapters (subgroups of 8 sharing a channel block) the kernels with
@@ -576,19 +591,14 @@ fn conv_pointwise(
     out: &Tensor,
     path: ConvPath,
 ) -> Result<bool> {
-    let (cin_g, cout_g) = (s.cin / o.groups, s.cout / o.groups);
-    let hw = s.h * s.w;
-    if (s.kh, s.kw) != (1, 1)
-        || o.stride != (1, 1)
-        || o.padding != Padding::default()
-        || !hw.is_multiple_of(4)
-        || cout_g <= 2
-    {
+    if !is_pointwise(s, o) {
         return Ok(false);
     }
+    let (cin_g, cout_g) = (s.cin / o.groups, s.cout / o.groups);
+    let hw = s.h * s.w;
     let items = hw.div_ceil(POINTWISE_P);
     let subgroup = uses_subgroups(b.ctx(), path, items);
-    if subgroup && path == ConvPath::Auto && pointwise_texture_fits(b.ctx(), s, o) {
+    if pointwise_on_textures(b.ctx(), path, s, o) {
         let x = FeatureMap::Buffer(x.clone());
         conv_pointwise_texture(b, &x, weight, bias, o, s, PointwiseOut::Buffer(out))?;
         return Ok(true);
@@ -692,6 +702,31 @@ struct PadPass {
     count: usize,
     pad: Padding,
     mode: PadMode,
+}
+
+impl PadPass {
+    /// The pass that pads images `n0 .. n0 + count` of the input of conv `s`, `o` into planes of
+    /// `hp × wp`.
+    fn for_conv(
+        s: &Shape,
+        o: &Conv2dOptions,
+        hp: usize,
+        wp: usize,
+        n0: usize,
+        count: usize,
+    ) -> Self {
+        Self {
+            c: s.cin,
+            h: s.h,
+            w: s.w,
+            hp,
+            wp,
+            n0,
+            count,
+            pad: o.padding,
+            mode: o.mode,
+        }
+    }
 }
 
 /// Elements of a padded row per invocation of the buffer-input padding kernels.
@@ -844,7 +879,7 @@ fn uses_subgroups(ctx: &stylos_gpu::GpuContext, path: ConvPath, items: usize) ->
     matches!(path, ConvPath::Auto | ConvPath::Buffers)
         && caps.subgroups
         && caps.subgroup_min_size >= 8
-        && ctx.adapter_info.device_type == wgpu::DeviceType::Cpu
+        && ctx.is_cpu()
         && subgroups_align(items)
 }
 
@@ -947,11 +982,8 @@ fn conv_padded(
     let mut geo = Geometry::new(kind, s, o);
     // A 3×3 depthwise conv of stride 1 or 2 takes the kernel that loads whole vec4s of padded rows,
     // so its rows are a whole number of them and reach every invocation's window.
-    let dw3x3 = kind == Padded::PerChannel
-        && (s.kh, s.kw) == (3, 3)
-        && s.cout == o.groups
-        && s.cin == o.groups
-        && matches!(o.stride, (1, 1) | (2, 2));
+    let dw3x3 =
+        kind == Padded::PerChannel && is_depthwise3x3(s, o) && matches!(o.stride, (1, 1) | (2, 2));
     if dw3x3 {
         geo.wp = geo.wp.max(8 * geo.xb * o.stride.1 + 4).next_multiple_of(4);
     }
@@ -964,7 +996,7 @@ fn conv_padded(
     let max_3d = ctx.limits.max_texture_dimension_3d as usize;
     let dw_texture = dw3x3
         && path == ConvPath::Auto
-        && ctx.adapter_info.device_type == wgpu::DeviceType::Cpu
+        && ctx.is_cpu()
         && geo.wp / 4 <= max_3d
         && geo.hp <= max_3d
         && s.cin <= max_3d;
@@ -1029,17 +1061,7 @@ fn conv_padded(
         let nc = chunk.min(s.n - n0);
         match &padded_texture {
             Some(t) => {
-                let pass = PadPass {
-                    c: s.cin,
-                    h: s.h,
-                    w: s.w,
-                    hp: geo.hp,
-                    wp: geo.wp,
-                    n0,
-                    count: nc,
-                    pad: o.padding,
-                    mode: o.mode,
-                };
+                let pass = PadPass::for_conv(s, o, geo.hp, geo.wp, n0, nc);
                 let identity = InputTransform::default();
                 let t_in = transform.unwrap_or(&identity);
                 pad_transformed(b, x, t_in, Binding::Texture(&t.view), &pass)?;
@@ -1539,17 +1561,7 @@ fn conv_textured(
         let input = match &source {
             ConvSource::FeatureMap(x) => x.view(),
             ConvSource::Padded(padded) => {
-                let pass = PadPass {
-                    c: s.cin,
-                    h: s.h,
-                    w: s.w,
-                    hp: geo.hp,
-                    wp,
-                    n0,
-                    count: nc,
-                    pad: o.padding,
-                    mode: o.mode,
-                };
+                let pass = PadPass::for_conv(s, o, geo.hp, wp, n0, nc);
                 match x {
                     FeatureMap::Buffer(x) => {
                         pad_transformed(b, x, t, Binding::Texture(&padded.view), &pass)?
@@ -2114,7 +2126,7 @@ mod tests {
         // lanes they must run on the texture kernels (the others are checked by the tests above).
         let ctx = test_ctx();
         let caps = &ctx.caps;
-        let cpu = ctx.adapter_info.device_type == wgpu::DeviceType::Cpu;
+        let cpu = ctx.is_cpu();
         if !(cpu && caps.subgroups && caps.subgroup_min_size >= 8 && caps.timestamps) {
             eprintln!("not a CPU adapter with subgroups and timestamps: no texture kernels here");
             return;

@@ -57,6 +57,11 @@ impl TextureTensor {
         &self.texture.view
     }
 
+    /// The texture itself, for a cache that keeps it (see `Tensor::derived_texture`).
+    pub(crate) fn into_pooled(self) -> Arc<PooledTexture> {
+        self.texture
+    }
+
     /// The values in an `[N, C, H, W]` buffer.
     pub fn to_tensor(&self, b: &mut Batch) -> Result<Tensor> {
         let out = Tensor::zeros(b.ctx(), &self.shape, DType::F32)?;
@@ -270,13 +275,6 @@ mod tests {
     };
     use crate::testing::*;
 
-    /// Whether this adapter takes the texture kernels (CPU adapters with 8-lane subgroups).
-    fn textured(ctx: &GpuContext) -> bool {
-        ctx.adapter_info.device_type == wgpu::DeviceType::Cpu
-            && ctx.caps.subgroups
-            && ctx.caps.subgroup_min_size >= 8
-    }
-
     #[test]
     fn feature_map_textures_match_the_cpu_reference() {
         // A conv on a texture input through each texture kernel (3×3 with 8 and 16 channels per block,
@@ -284,7 +282,7 @@ mod tests {
         // zero padding, widths that leave a partial last texel; then statistics, a residual add and
         // the copies out, against the CPU ops.
         let ctx = test_ctx();
-        let profile = textured(&ctx) && ctx.caps.timestamps;
+        let profile = takes_texture_kernels(&ctx) && ctx.caps.timestamps;
         ctx.set_profiling(profile);
         let mut r = rng(91);
         let rf = PadMode::Reflect;
@@ -505,7 +503,7 @@ mod tests {
             let y = conv2d_map(&mut b, &x, Some(&transform), &wt, None, &o).unwrap();
             assert_eq!(
                 matches!(y, FeatureMap::Texture(_)),
-                textured(&ctx),
+                takes_texture_kernels(&ctx),
                 "{what}: texture output"
             );
             let tx = norm_cpu::affine(

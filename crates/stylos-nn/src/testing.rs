@@ -7,6 +7,11 @@ pub fn test_ctx() -> GpuContext {
     GpuContext::new(&GpuOptions::default()).unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// Whether this adapter takes the texture kernels (CPU adapters with 8-lane subgroups).
+pub fn takes_texture_kernels(ctx: &GpuContext) -> bool {
+    ctx.is_cpu() && ctx.caps.subgroups && ctx.caps.subgroup_min_size >= 8
+}
+
 pub fn rng(seed: u64) -> StdRng {
     StdRng::seed_from_u64(seed)
 }

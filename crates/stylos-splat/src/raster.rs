@@ -190,7 +190,7 @@ impl Rasterizer {
     /// The compositing kernel this adapter runs for `self.kernel`.
     pub fn resolved_kernel(&self, ctx: &stylos_gpu::GpuContext) -> RasterKernel {
         let subgroups = ctx.caps.subgroups && ctx.caps.subgroup_min_size >= 8;
-        let cpu = ctx.adapter_info.device_type == stylos_gpu::wgpu::DeviceType::Cpu;
+        let cpu = ctx.is_cpu();
         match self.kernel {
             RasterKernel::Auto if cpu && subgroups => RasterKernel::Subgroup,
             RasterKernel::Auto if cpu => RasterKernel::Direct,

@@ -2,11 +2,11 @@
 //! predictor's pointwise and depthwise layers): CPU drivers gather texels but run lane-varying storage
 //! loads one lane at a time, so a chain of such convs passes textures from one to the next with no
 //! padding or staging pass between them.
-use stylos_gpu::{Batch, Binding, GpuError, Grid, Result, Tensor, wgpu};
+use stylos_gpu::{Batch, Binding, GpuError, Grid, Result, Tensor};
 
 use super::{
-    Conv2dOptions, ConvPath, POINTWISE_P, PadMode, Padding, Shape, act_constant, pack_weights,
-    texture_from_tensor, uses_subgroups, work_groups,
+    Conv2dOptions, ConvPath, POINTWISE_P, PadMode, Padding, Shape, act_constant, is_depthwise3x3,
+    is_pointwise, pack_weights, texture_from_tensor, uses_subgroups, work_groups,
 };
 use crate::feature_map::{FeatureMap, TextureTensor};
 use crate::params::Params;
@@ -21,19 +21,33 @@ pub(super) enum PointwiseOut<'a> {
     Map(&'a TextureTensor),
 }
 
-/// Whether the texture 1×1 kernel takes this conv: rows of whole texels, and the input feature map
-/// and the weight texture (8 texels per channel block and input channel) within the texture limits.
-pub(super) fn pointwise_texture_fits(
+/// The weight texture of the texture 1×1 kernel: the weights packed `[groups][ncob][cin_g][32]`
+/// (see `pack_weights`) as a feature map `[1, blocks, cin_g, 32]`, so texel (q, ci, blk) holds output
+/// channels 4q .. 4q + 3 of channel block blk for input channel ci.
+fn weight_map_shape(s: &Shape, o: &Conv2dOptions) -> [usize; 4] {
+    let m = POINTWISE_TEXTURE_M;
+    [
+        1,
+        o.groups * (s.cout / o.groups).div_ceil(m),
+        s.cin / o.groups,
+        m,
+    ]
+}
+
+/// Whether the texture 1×1 kernel takes this 1×1 conv (see `is_pointwise`) on `path`: a CPU adapter
+/// whose subgroups share a channel block, rows of whole texels, and the input and the weights within
+/// the texture limits.
+pub(super) fn pointwise_on_textures(
     ctx: &stylos_gpu::GpuContext,
+    path: ConvPath,
     s: &Shape,
     o: &Conv2dOptions,
 ) -> bool {
-    let max = ctx.limits.max_texture_dimension_3d as usize;
-    let nblk = o.groups * (s.cout / o.groups).div_ceil(POINTWISE_TEXTURE_M);
-    s.w.is_multiple_of(4)
+    path == ConvPath::Auto
+        && uses_subgroups(ctx, path, (s.h * s.w).div_ceil(POINTWISE_P))
+        && s.w.is_multiple_of(4)
         && TextureTensor::fits(ctx, [s.n, s.cin, s.h, s.w])
-        && s.cin / o.groups <= max
-        && nblk <= max
+        && TextureTensor::fits(ctx, weight_map_shape(s, o))
 }
 
 /// The conv `x` → a feature-map texture where a kernel here serves it (CPU adapters): a 1×1 conv on
@@ -52,15 +66,7 @@ pub(super) fn conv_map(
     if !TextureTensor::fits(ctx, out_shape) {
         return Ok(None);
     }
-    let pointwise = (s.kh, s.kw) == (1, 1)
-        && o.stride == (1, 1)
-        && o.padding == Padding::default()
-        && (s.h * s.w).is_multiple_of(4)
-        && s.cout / o.groups > 2;
-    if pointwise
-        && uses_subgroups(ctx, ConvPath::Auto, (s.h * s.w).div_ceil(POINTWISE_P))
-        && pointwise_texture_fits(ctx, s, o)
-    {
+    if is_pointwise(s, o) && pointwise_on_textures(ctx, ConvPath::Auto, s, o) {
         let y = TextureTensor::new(ctx, out_shape)?;
         conv_pointwise_texture(b, x, weight, bias, o, s, PointwiseOut::Map(&y))?;
         return Ok(Some(y));
@@ -80,15 +86,14 @@ pub(super) fn conv_map(
 /// left at stride 2 (TensorFlow's "SAME"), on rows of whole texels in and out.
 fn depthwise_window(ctx: &stylos_gpu::GpuContext, s: &Shape, o: &Conv2dOptions) -> Option<usize> {
     let p = o.padding;
-    let depthwise = (s.kh, s.kw) == (3, 3) && s.cout == o.groups && s.cin == o.groups;
     let stride = match o.stride {
         (1, 1) if p == Padding::uniform(1) => 1,
         (2, 2) if p.top == 0 && p.left == 0 && p.bottom <= 1 && p.right <= 1 => 2,
         _ => return None,
     };
-    let eligible = depthwise
+    let eligible = is_depthwise3x3(s, o)
         && o.mode == PadMode::Zero
-        && ctx.adapter_info.device_type == wgpu::DeviceType::Cpu
+        && ctx.is_cpu()
         && s.w.is_multiple_of(4)
         && s.wo.is_multiple_of(4);
     eligible.then_some(stride)
@@ -149,25 +154,13 @@ pub(super) fn conv_pointwise_texture(
     let m = POINTWISE_TEXTURE_M;
     let (cin_g, cout_g) = (s.cin / o.groups, s.cout / o.groups);
     let hw = s.h * s.w;
-    let ncob = cout_g.div_ceil(m);
-    let nblk = o.groups * ncob;
+    let [_, nblk, ..] = weight_map_shape(s, o);
+    let ncob = nblk / o.groups;
     let key = format!("conv 1x1 weight texture: m {m}, groups {}", o.groups);
     let wt = weight.derived_texture(b, &key, |b| {
         let packed = pack_weights(b, weight, o.groups, m, 0)?;
-        let size = [(m / 4) as u32, cin_g as u32, nblk as u32];
-        let t = b.ctx().texture_3d(size);
-        let k = b
-            .ctx()
-            .kernel("nn/vec4_texture.wgsl", "vec4s_to_texture", &[])?;
-        let params = Params::new().u(m / 4).u(cin_g).u(nblk).u(0);
-        let texels = (m / 4 * cin_g * nblk) as u64;
-        b.dispatch_bindings(
-            &k,
-            params.bytes(),
-            &[Binding::Tensor(&packed), Binding::Texture(&t.view)],
-            Grid::cover(texels, 256),
-        )?;
-        Ok(t)
+        let map = texture_from_tensor(b, &packed.reshape(&weight_map_shape(s, o))?)?;
+        Ok(map.into_pooled())
     })?;
     let staged;
     let xt = match x {
@@ -233,13 +226,6 @@ mod tests {
     use crate::Activation;
     use crate::testing::*;
 
-    /// Whether this adapter takes the texture kernels (CPU adapters with 8-lane subgroups).
-    fn textured(ctx: &stylos_gpu::GpuContext) -> bool {
-        ctx.adapter_info.device_type == wgpu::DeviceType::Cpu
-            && ctx.caps.subgroups
-            && ctx.caps.subgroup_min_size >= 8
-    }
-
     #[test]
     fn texture_map_convs_match_the_cpu_reference() {
         // Inverted-residual chains as the style predictor runs them (1×1 expand, 3×3 depthwise,
@@ -288,7 +274,7 @@ mod tests {
             let e = conv2d_map(&mut b, &x, None, &we_t, Some(&be_t), &o_e).unwrap();
             let d = conv2d_map(&mut b, &e, None, &wd_t, Some(&bd_t), &o_d).unwrap();
             let y = conv2d_map(&mut b, &d, None, &wp_t, None, &o_p).unwrap();
-            let tex = textured(&ctx);
+            let tex = takes_texture_kernels(&ctx);
             assert_eq!(matches!(e, FeatureMap::Texture(_)), tex, "{what}: expand");
             assert_eq!(
                 matches!(d, FeatureMap::Texture(_)),
