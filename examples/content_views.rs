@@ -28,13 +28,15 @@ fn main() -> Result<()> {
     };
     let (n, size) = (number(0, 6, "views")?, number(1, 256, "size")?);
     let (source, output) = (Path::new(source), Path::new(output));
+    stylos::fs::interrupt::install();
     if source.is_dir() && !source.join("cameras.json").exists() {
         let views = photos::read_folder(source, photos::Fit::Square)?;
-        std::fs::create_dir_all(output)
-            .with_context(|| format!("creating {}", output.display()))?;
+        // A new folder, built aside and renamed into place (never one of the user's).
+        let folder = stylos::fs::OutputFolder::begin(output, false)?;
         for (i, v) in views.iter().enumerate() {
-            rgbd::write_rgb(&output.join(format!("{i:04}.png")), &v.rgb)?;
+            rgbd::write_rgb(&folder.path().join(format!("{i:04}.png")), &v.rgb)?;
         }
+        folder.commit()?;
         println!("wrote {} photos to {}", views.len(), output.display());
         return Ok(());
     }

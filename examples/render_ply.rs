@@ -66,15 +66,17 @@ fn main() -> Result<()> {
             }
         }
     }
-    // Written beside the target, then renamed: no half-written PNG.
-    let tmp = format!("{output}.tmp");
-    let file = std::fs::File::create(&tmp).with_context(|| format!("cannot create {tmp}"))?;
-    let mut encoder =
-        png::Encoder::new(std::io::BufWriter::new(file), (w * views) as u32, h as u32);
-    encoder.set_color(png::ColorType::Rgb);
-    encoder.set_depth(png::BitDepth::Eight);
-    encoder.write_header()?.write_image_data(&strip)?;
-    std::fs::rename(&tmp, output).with_context(|| format!("cannot write {output}"))?;
+    // Written beside the target, then renamed: no half-written PNG, none left on Ctrl-C.
+    stylos::fs::interrupt::install();
+    stylos::fs::write_atomic_with(std::path::Path::new(output), |file| {
+        let mut encoder = png::Encoder::new(file, (w * views) as u32, h as u32);
+        encoder.set_color(png::ColorType::Rgb);
+        encoder.set_depth(png::BitDepth::Eight);
+        encoder
+            .write_header()
+            .and_then(|mut h| h.write_image_data(&strip))
+            .map_err(std::io::Error::other)
+    })?;
     println!("wrote {output}");
     Ok(())
 }

@@ -18,11 +18,8 @@ pub enum ExportError {
     Input(String),
     #[error("encoding {what}: {message}")]
     Encode { what: &'static str, message: String },
-    #[error("{path}: {source}")]
-    Io {
-        path: String,
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    Output(#[from] stylos_fs::FsError),
 }
 
 /// Milliseconds each orbit frame shows in the GIF.
@@ -141,24 +138,9 @@ pub fn encode_png(rgb: &Rgb8) -> Result<Vec<u8>, ExportError> {
     Ok(out.into_inner())
 }
 
-/// Writes `bytes` to `path` through a temporary name in the same folder, so that a failed write
-/// never leaves half a file (native only).
+/// Writes `bytes` to `path` through a temporary name in the same folder, so that a failed or
+/// interrupted write never leaves half a file (native only; see `stylos_fs`).
 #[cfg(not(target_arch = "wasm32"))]
 pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> Result<(), ExportError> {
-    let io = |source| ExportError::Io {
-        path: path.display().to_string(),
-        source,
-    };
-    let name = path
-        .file_name()
-        .ok_or_else(|| ExportError::Input(format!("{} has no file name", path.display())))?;
-    let mut tmp_name = std::ffi::OsString::from(".");
-    tmp_name.push(name);
-    tmp_name.push(format!(".tmp-{}", std::process::id()));
-    let tmp = path.with_file_name(tmp_name);
-    let result = std::fs::write(&tmp, bytes).and_then(|()| std::fs::rename(&tmp, path));
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result.map_err(io)
+    Ok(stylos_fs::write_atomic(path, bytes)?)
 }

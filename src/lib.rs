@@ -2,6 +2,8 @@
 //! through `wgpu` on any GPU (and on CPU-only machines through Mesa's lavapipe).
 //!
 //! This facade re-exports the workspace crates:
+//! - [`fs`]: safe file output (atomic files, output folders that replace only their own kind, cleanup
+//!   on Ctrl-C);
 //! - [`gpu`]: device acquisition, tensors, the WGSL kernel registry, batched dispatch, profiling;
 //! - [`nn`]: the neural-network ops (GEMM, attention, norms, convolutions, resizes, ...), each with a
 //!   plain-Rust CPU reference;
@@ -15,7 +17,9 @@
 
 pub mod export;
 pub mod pipeline;
+pub mod size;
 
+pub use stylos_fs as fs;
 pub use stylos_gpu as gpu;
 pub use stylos_model as model;
 pub use stylos_nn as nn;

@@ -1,6 +1,5 @@
 //! `render --model DIR`: the paper's network on a folder of photos (unposed), with one style image.
 use std::path::Path;
-use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use stylos::gpu::GpuContext;
@@ -12,7 +11,7 @@ use stylos::scene::{Rgb8, rgbd};
 use stylos::splat::camera::Camera;
 use stylos::splat::scene::GpuGaussians;
 
-use super::{Args, finish, outputs, stage};
+use super::{Args, outputs, stages::Stages};
 
 /// The default style of the network: the shipped swirls painting.
 const DEFAULT_STYLE: &[u8] = include_bytes!("../../../assets/styles/swirls.png");
@@ -25,7 +24,7 @@ pub fn produce(
     model: &Path,
     (width, height): (u32, u32),
     dir: &Path,
-    timings: &mut Vec<(String, f64)>,
+    stages: &mut Stages,
 ) -> Result<serde_json::Value> {
     let content = args
         .content
@@ -37,43 +36,37 @@ pub fn produce(
             content.display()
         );
     }
-    let (bar, t) = stage("loading the network");
-    let net = StylosNetwork::open(ctx, model)
-        .with_context(|| format!("loading the Stylos checkpoint {}", model.display()))?;
-    finish(bar, t, timings, "network weights");
-    let (bar, t) = stage("photos");
-    // 448² exactly as the original sizes photos; other sizes cover and crop the same way.
-    let how = if (width, height) == (photos::SIDE, photos::SIDE) {
-        Fit::Square
-    } else {
-        Fit::Crop { width, height }
-    };
-    let mut views = photos::read_folder(content, how)?;
-    views.truncate(args.views);
-    let (style_rgb, style_image) = match &args.style {
-        Some(p) => {
-            let img = photos::load(p)?;
-            (img, RgbImage::open(p)?)
-        }
-        None => {
-            let img = RgbImage::decode(DEFAULT_STYLE)?;
-            (
-                Rgb8::new(img.width as u32, img.height as u32, img.rgb.clone())?,
-                img,
-            )
-        }
-    };
-    let style = photos::fit(&style_rgb, how)?;
-    let blend = args
-        .blend
-        .as_ref()
-        .map(|p| -> Result<Rgb8> {
-            let img = photos::load(Path::new(p))
-                .with_context(|| "--blend with --model takes an image path")?;
-            Ok(photos::fit(&img, how)?)
-        })
-        .transpose()?;
-    finish(bar, t, timings, "photos");
+    // Photos and styles first: a bad file fails before the weights load.
+    let (views, style, blend, style_image) = stages.run("photos", "photos", || {
+        // 448² exactly as the original sizes photos; other sizes cover and crop the same way.
+        let how = if (width, height) == (photos::SIDE, photos::SIDE) {
+            Fit::Square
+        } else {
+            Fit::Crop { width, height }
+        };
+        let mut views = photos::read_folder(content, how)?;
+        views.truncate(args.views as usize);
+        let (style_rgb, style_image) = match &args.style {
+            Some(p) => {
+                let img = photos::load(p)?;
+                (img, RgbImage::open(p)?)
+            }
+            None => {
+                let img = RgbImage::decode(DEFAULT_STYLE)?;
+                (
+                    Rgb8::new(img.width as u32, img.height as u32, img.rgb.clone())?,
+                    img,
+                )
+            }
+        };
+        let style = photos::fit(&style_rgb, how)?;
+        let blend = args
+            .blend
+            .as_ref()
+            .map(|p| -> Result<Rgb8> { Ok(photos::fit(&photos::load(Path::new(p))?, how)?) })
+            .transpose()?;
+        Ok((views, style, blend, style_image))
+    })?;
     if views.is_empty() {
         bail!("{}: no photos", content.display());
     }
@@ -87,6 +80,10 @@ pub fn produce(
     if s < 1.0 {
         styles.push((&views[0].rgb, 1.0 - s));
     }
+    let net = stages.run("loading the network", "network weights", || {
+        StylosNetwork::open(ctx, model)
+            .with_context(|| format!("loading the Stylos checkpoint {}", model.display()))
+    })?;
     let (w, h) = (views[0].width(), views[0].height());
     let act = net.activation_bytes(views.len(), (w as usize, h as usize));
     eprintln!(
@@ -95,37 +92,37 @@ pub fn produce(
         net.weight_bytes as f64 / 1e9,
         act as f64 / 1e9
     );
-    let (bar, t) = stage("forward pass");
-    let t0 = Instant::now();
     let rgb: Vec<Rgb8> = views.iter().map(|v| v.rgb.clone()).collect();
-    let out = net
-        .run_mix(ctx, &rgb, &styles)
-        .context("running the Stylos network")?;
-    let forward_ms = t0.elapsed().as_secs_f64() * 1e3;
-    finish(bar, t, timings, "forward pass");
+    let out = stages.run("forward pass", "forward pass", || {
+        net.run_mix(ctx, &rgb, &styles)
+            .context("running the Stylos network")
+    })?;
+    let forward_ms = stages.last_ms();
 
-    let (bar, t) = stage("renders");
-    let gpu = GpuGaussians::upload(ctx, &out.scene)?;
-    let cams: Vec<Camera> = out.views.iter().filter_map(|v| v.camera).collect();
-    let at_content = render_splats(ctx, &gpu, &cams, &SplatViewOptions::default())?;
-    let orbit_cams = stylos::export::orbit_cameras(&out.scene, &cams, args.frames, (w, h), UP)?;
-    let frames = render_splats(ctx, &gpu, &orbit_cams, &SplatViewOptions::default())?;
-    finish(bar, t, timings, "renders");
+    let (at_content, frames) = stages.run("renders", "renders", || {
+        let gpu = GpuGaussians::upload(ctx, &out.scene)?;
+        let cams: Vec<Camera> = out.views.iter().filter_map(|v| v.camera).collect();
+        let at_content = render_splats(ctx, &gpu, &cams, &SplatViewOptions::default())?;
+        let orbit_cams =
+            stylos::export::orbit_cameras(&out.scene, &cams, args.frames as usize, (w, h), UP)?;
+        let frames = render_splats(ctx, &gpu, &orbit_cams, &SplatViewOptions::default())?;
+        Ok((at_content, frames))
+    })?;
 
-    let (bar, t) = stage("writing files");
-    stylos::splat::ply::write_ply(dir.join("scene.ply"), &out.scene)?;
-    rgbd::write(&dir.join("content"), &out.views)?;
-    outputs::write_frames(&dir.join("frames"), &frames)?;
-    outputs::write_gif(&dir.join("orbit.gif"), &frames)?;
-    let renders: Vec<Rgb8> = at_content.iter().map(|v| v.rgb.clone()).collect();
-    outputs::write_sheet(
-        &dir.join("sheet.png"),
-        &out.views,
-        &renders,
-        &frames[..frames.len().min(out.views.len())],
-        Some(&style_image),
-    )?;
-    finish(bar, t, timings, "files");
+    stages.run("writing files", "files", || {
+        stylos::splat::ply::write_ply(dir.join("scene.ply"), &out.scene)?;
+        rgbd::write(&dir.join("content"), &out.views)?;
+        outputs::write_frames(&dir.join("frames"), &frames)?;
+        outputs::write_gif(&dir.join("orbit.gif"), &frames)?;
+        let renders: Vec<Rgb8> = at_content.iter().map(|v| v.rgb.clone()).collect();
+        outputs::write_sheet(
+            &dir.join("sheet.png"),
+            &out.views,
+            &renders,
+            &frames[..frames.len().min(out.views.len())],
+            Some(&style_image),
+        )
+    })?;
     eprintln!(
         "{} photos of {w}x{h} → {} points → {} Gaussians; {} orbit frames",
         out.views.len(),

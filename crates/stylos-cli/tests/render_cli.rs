@@ -281,14 +281,14 @@ fn bad_arguments_are_one_line_errors() {
         ),
         (vec!["--size".into(), "66x64".into()], "multiples of 4"),
         (vec!["--size".into(), "big".into()], "WxH"),
-        (vec!["--views".into(), "0".into()], "--views 0"),
+        (vec!["--views".into(), "0".into()], "0 is not in 1..=64"),
         (
             vec!["--out".into(), blocked.join("out").display().to_string()],
             "cannot create",
         ),
         (
             vec!["--builtin-style".into(), "26".into()],
-            "does not exist",
+            "26 is not in 0..26",
         ),
         (
             vec!["--style".into(), junk.display().to_string()],

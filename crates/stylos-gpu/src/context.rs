@@ -165,15 +165,7 @@ impl GpuContext {
             caps.timestamps
         );
         let uncaptured = std::sync::Arc::new(Mutex::new(None));
-        #[cfg(target_arch = "wasm32")]
-        {
-            let slot = uncaptured.clone();
-            device.on_uncaptured_error(std::sync::Arc::new(move |e: wgpu::Error| {
-                log::error!("GPU error: {e}");
-                let mut s = slot.lock().unwrap_or_else(|p| p.into_inner());
-                s.get_or_insert_with(|| e.to_string());
-            }));
-        }
+        Self::record_uncaptured_errors(&device, &uncaptured);
         Self {
             limits: device.limits(),
             device,
@@ -185,6 +177,51 @@ impl GpuContext {
             placeholder: std::sync::OnceLock::new(),
             textures: Default::default(),
             uncaptured,
+        }
+    }
+
+    /// Keeps the first GPU error that no error scope catches (out of memory, for example) and a
+    /// device loss in `slot`, instead of wgpu's default of panicking: the next readback reports it.
+    fn record_uncaptured_errors(
+        device: &wgpu::Device,
+        slot: &std::sync::Arc<Mutex<Option<String>>>,
+    ) {
+        // The first error is the cause; those after it are mostly its consequences.
+        let keep = |slot: &Mutex<Option<String>>, text: String| {
+            let mut s = slot.lock().unwrap_or_else(|p| p.into_inner());
+            if s.is_none() {
+                log::error!("GPU error: {text}");
+                *s = Some(text);
+            } else {
+                log::debug!("GPU error: {text}");
+            }
+        };
+        let errors = slot.clone();
+        device.on_uncaptured_error(std::sync::Arc::new(move |e: wgpu::Error| {
+            let text = match &e {
+                wgpu::Error::OutOfMemory { .. } => format!("{}: {e}", crate::error::OUT_OF_MEMORY),
+                _ => e.to_string(),
+            };
+            keep(&errors, text);
+        }));
+        let lost = slot.clone();
+        device.set_device_lost_callback(move |reason, message| {
+            // Dropping the device reports `Destroyed`; that is no failure.
+            if reason != wgpu::DeviceLostReason::Destroyed {
+                keep(
+                    &lost,
+                    format!("{} ({reason:?}: {message})", crate::error::DEVICE_LOST),
+                );
+            }
+        });
+    }
+
+    /// Fails with [`GpuError::Device`] if the GPU reported an error no scope caught since the
+    /// last check (a readback checks too).
+    pub fn check_device(&self) -> Result<()> {
+        match self.take_uncaptured_error() {
+            Some(e) => Err(GpuError::Device(e)),
+            None => Ok(()),
         }
     }
 

@@ -43,6 +43,31 @@ pub enum GpuError {
     Readback(String),
     #[error("GPU validation error: {0}")]
     Validation(String),
+    /// An error the GPU reported outside any error scope (out of memory, a lost device, ...),
+    /// surfaced by the next readback.
+    #[error("the GPU failed earlier in this job: {0}")]
+    Device(String),
+}
+
+/// Words of the messages that mean "the GPU could not hold or finish this much work".
+const TOO_MUCH_WORK: [&str; 4] = [
+    OUT_OF_MEMORY,
+    DEVICE_LOST,
+    "storage binding limit",
+    "buffer size limit",
+];
+/// How an out-of-memory error is named.
+pub(crate) const OUT_OF_MEMORY: &str = "out of GPU memory";
+/// How a lost device is named.
+pub(crate) const DEVICE_LOST: &str = "the GPU device was lost";
+
+impl GpuError {
+    /// Whether an error message (of this crate's errors, however wrapped) says that the GPU ran
+    /// out of memory, lost its device or refused a binding as too large: work that asking for
+    /// less (fewer views, smaller images) may fix.
+    pub fn suggests_less_work(message: &str) -> bool {
+        TOO_MUCH_WORK.iter().any(|w| message.contains(w))
+    }
 }
 
 pub type Result<T, E = GpuError> = std::result::Result<T, E>;

@@ -465,13 +465,13 @@ impl GpuContext {
         #[cfg(not(target_arch = "wasm32"))]
         self.wait_idle()?;
         for m in maps {
-            m.await.map_err(|e| GpuError::Readback(e.to_string()))?;
+            if let Err(e) = m.await {
+                // A failed map usually follows an error reported earlier: name that one.
+                self.check_device()?;
+                return Err(GpuError::Readback(e.to_string()));
+            }
         }
-        if let Some(e) = self.take_uncaptured_error() {
-            return Err(GpuError::Validation(format!(
-                "an earlier GPU command failed: {e}"
-            )));
-        }
+        self.check_device()?;
         staging
             .iter()
             .map(|buf| {

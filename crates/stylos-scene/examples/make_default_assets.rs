@@ -4,14 +4,13 @@ use std::path::Path;
 
 use stylos_scene::default_assets::{SCENE_NAME, STYLE_NAMES, scene_glb, style_images};
 
-fn main() -> std::io::Result<()> {
+fn main() -> Result<(), Box<dyn std::error::Error>> {
     let assets = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets");
-    let write = |rel: String, bytes: &[u8]| -> std::io::Result<()> {
+    stylos_fs::interrupt::install();
+    let write = |rel: String, bytes: &[u8]| -> Result<(), Box<dyn std::error::Error>> {
         let path = assets.join(&rel);
         std::fs::create_dir_all(path.parent().unwrap_or(&assets))?;
-        let tmp = path.with_extension("partial");
-        std::fs::write(&tmp, bytes)?;
-        std::fs::rename(&tmp, &path)?;
+        stylos_fs::write_atomic(&path, bytes)?;
         println!("wrote assets/{rel} ({} bytes)", bytes.len());
         Ok(())
     };

@@ -104,25 +104,8 @@ pub fn write(path: &Path, cameras: &[(String, Camera)]) -> Result<()> {
     };
     let text =
         serde_json::to_string_pretty(&file).map_err(|e| SceneError::format(path, e.to_string()))?;
-    write_atomic(path, text.as_bytes())
+    Ok(stylos_fs::write_atomic(path, text.as_bytes())?)
 }
-
-/// Writes `bytes` to a temporary name beside `path`, then renames it into place.
-pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = temp_name(path);
-    std::fs::write(&tmp, bytes).map_err(|e| SceneError::io(path, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        std::fs::remove_file(&tmp).ok();
-        SceneError::io(path, e)
-    })
-}
-
-pub(crate) fn temp_name(path: &Path) -> std::path::PathBuf {
-    let mut name = path.file_name().unwrap_or_default().to_os_string();
-    name.push(".partial");
-    path.with_file_name(name)
-}
-
 fn is_rotation(r: &[[f32; 3]; 3]) -> bool {
     let dot = |a: usize, b: usize| (0..3).map(|k| r[a][k] * r[b][k]).sum::<f32>();
     let det = r[0][0] * (r[1][1] * r[2][2] - r[1][2] * r[2][1])

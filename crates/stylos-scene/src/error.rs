@@ -24,6 +24,8 @@ pub enum SceneError {
     Ply(Box<stylos_splat::ply::PlyError>),
     #[error(transparent)]
     Splat(#[from] stylos_splat::scene::SceneError),
+    #[error(transparent)]
+    Output(#[from] stylos_fs::FsError),
     #[error("{0}")]
     Input(String),
 }

@@ -8,15 +8,15 @@
 //!                               in scene units, 0 where there is no surface
 //! ```
 //!
-//! Views are in the order of `cameras.json`. Writing goes to `<folder>.partial` and is renamed into
-//! place at the end, and never replaces an existing folder.
-use std::path::{Path, PathBuf};
+//! Views are in the order of `cameras.json`. Writing goes to a temporary sibling
+//! (`<folder>.partial-<pid>`, see `stylos_fs::OutputFolder`) renamed into place at the end, and never
+//! replaces an existing folder.
+use std::path::Path;
 
 use exr::prelude::{
     FlatSamples, Image, SpecificChannels, Vec2, WritableImage, read_first_flat_layer_from_file,
 };
 
-use crate::cameras::temp_name;
 use crate::{ContentView, Result, Rgb8, SceneError};
 
 /// Depth maps larger than this many pixels are refused (a corrupt header, not a real capture).
@@ -86,22 +86,9 @@ fn check_name(folder: &Path, name: &str) -> Result<()> {
 
 /// Writes `views` (each with a camera) as a new folder, named 0000, 0001, ...
 pub fn write(folder: &Path, views: &[ContentView]) -> Result<()> {
-    if folder.exists() {
-        return Err(SceneError::format(
-            folder,
-            "already exists (not overwritten)",
-        ));
-    }
-    let tmp: PathBuf = temp_name(folder);
-    if tmp.exists() {
-        std::fs::remove_dir_all(&tmp).map_err(|e| SceneError::io(&tmp, e))?;
-    }
-    let result = write_into(&tmp, views)
-        .and_then(|()| std::fs::rename(&tmp, folder).map_err(|e| SceneError::io(folder, e)));
-    if result.is_err() {
-        std::fs::remove_dir_all(&tmp).ok();
-    }
-    result
+    let out = stylos_fs::OutputFolder::begin(folder, false)?;
+    write_into(out.path(), views)?;
+    Ok(out.commit()?)
 }
 
 fn write_into(dir: &Path, views: &[ContentView]) -> Result<()> {
@@ -141,10 +128,10 @@ pub fn read_rgb(path: &Path) -> Result<Rgb8> {
 pub fn write_rgb(path: &Path, rgb: &Rgb8) -> Result<()> {
     let img = image::RgbImage::from_raw(rgb.width, rgb.height, rgb.data.clone())
         .ok_or_else(|| SceneError::Input("image size and data disagree".into()))?;
-    let tmp = temp_name(path);
-    img.save_with_format(&tmp, image::ImageFormat::Png)
+    let mut png = std::io::Cursor::new(Vec::new());
+    img.write_to(&mut png, image::ImageFormat::Png)
         .map_err(|e| SceneError::format(path, e.to_string()))?;
-    std::fs::rename(&tmp, path).map_err(|e| SceneError::io(path, e))
+    Ok(stylos_fs::write_atomic(path, png.get_ref())?)
 }
 
 /// Reads the `Z` channel of an EXR file (f32, f16 or u32 samples) as (width, height, values).
@@ -200,11 +187,11 @@ pub fn write_depth(path: &Path, width: u32, height: u32, depth: &[f32]) -> Resul
     let pixels = SpecificChannels::build()
         .with_channel("Z")
         .with_pixel_fn(|p: Vec2<usize>| (depth[p.y() * w + p.x()],));
-    let tmp = temp_name(path);
+    let mut bytes = std::io::Cursor::new(Vec::new());
     Image::from_channels((w, height as usize), pixels)
         .write()
         .non_parallel()
-        .to_file(&tmp)
+        .to_buffered(&mut bytes)
         .map_err(|e| SceneError::format(path, e.to_string()))?;
-    std::fs::rename(&tmp, path).map_err(|e| SceneError::io(path, e))
+    Ok(stylos_fs::write_atomic(path, bytes.get_ref())?)
 }

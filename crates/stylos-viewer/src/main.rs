@@ -3,6 +3,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::Parser;
+use stylos::size::Size;
 use stylos_viewer::ViewerApp;
 use stylos_viewer::content::Source;
 use stylos_viewer::script::Script;
@@ -10,6 +11,7 @@ use stylos_viewer::script::Script;
 #[derive(Parser, Debug)]
 #[command(
     name = "stylos-viewer",
+    version,
     about = "Stylize a 3D scene and orbit it, live"
 )]
 struct Args {
@@ -18,9 +20,9 @@ struct Args {
     /// A scripted session (JSON steps; see `stylos_viewer::script`), for tests and screenshots.
     #[arg(long)]
     script: Option<PathBuf>,
-    /// Window size, WxH points.
-    #[arg(long, default_value = "1280x800")]
-    window: String,
+    /// Window size, WxH points (at least 320x240).
+    #[arg(long, default_value = "1280x800", value_parser = parse_window)]
+    window: Size,
 }
 
 /// The viewer with an optional script driving it.
@@ -42,18 +44,17 @@ impl eframe::App for Native {
     }
 }
 
-fn parse_window(s: &str) -> Result<[f32; 2]> {
-    let (w, h) = s
-        .split_once('x')
-        .context("--window must be WxH, for example 1280x800")?;
-    let w: f32 = w.trim().parse().context("--window width")?;
-    let h: f32 = h.trim().parse().context("--window height")?;
-    anyhow::ensure!(w >= 320.0 && h >= 240.0, "--window {s}: at least 320x240");
-    Ok([w, h])
+fn parse_window(s: &str) -> Result<Size, String> {
+    let size: Size = s.parse()?;
+    if size.width < 320 || size.height < 240 || size.width > 16384 || size.height > 16384 {
+        return Err(format!("{size}: between 320x240 and 16384x16384"));
+    }
+    Ok(size)
 }
 
 fn main() {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
+    stylos::fs::interrupt::install();
     if let Err(e) = run(Args::parse()) {
         eprintln!("error: {}", format!("{e:#}").replace('\n', " "));
         std::process::exit(1);
@@ -71,7 +72,7 @@ fn run(args: Args) -> Result<()> {
     let source = args.content.clone().map_or(Source::Default, Source::Path);
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
-            .with_inner_size(parse_window(&args.window)?)
+            .with_inner_size([args.window.width as f32, args.window.height as f32])
             .with_title("Stylos-rs viewer"),
         wgpu_options: stylos_viewer::wgpu_configuration(None),
         ..Default::default()

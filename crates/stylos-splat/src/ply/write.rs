@@ -1,7 +1,7 @@
 //! Writing: the standard 3DGS layout, binary little endian, all float, atomically replaced.
 
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use super::PlyError;
 use super::vertex::normalize_quat;
@@ -13,8 +13,8 @@ pub const OPACITY_EPS: f64 = 1e-6;
 /// Scales are clamped to at least this before the log, so that a zero scale stays finite.
 pub const MIN_SCALE: f64 = 1e-12;
 
-/// Writes `scene` to `path` atomically: into `.NAME.tmp-PID` in the same folder, then renamed over
-/// `path`, so readers never see half a file. The temporary file is removed on any error.
+/// Writes `scene` to `path` atomically: into `.NAME.tmp-PID-N` in the same folder, then renamed over
+/// `path`, so readers never see half a file. The temporary file is removed on any error or interrupt.
 pub fn write_ply(path: impl AsRef<Path>, scene: &GaussianScene) -> Result<(), PlyError> {
     let path = path.as_ref();
     let file = path.display().to_string();
@@ -26,20 +26,16 @@ pub fn write_ply(path: impl AsRef<Path>, scene: &GaussianScene) -> Result<(), Pl
         file: file.clone(),
         source,
     };
-    let tmp = temp_path(path).map_err(write_err)?;
-    let result = (|| -> std::io::Result<()> {
-        let f = std::fs::File::create(&tmp)?;
-        let mut w = std::io::BufWriter::with_capacity(1 << 16, f);
-        encode_into(&mut w, scene)?;
-        let f = w.into_inner().map_err(|e| e.into_error())?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(write_err(e));
-    }
-    Ok(())
+    // A temporary name beside `path`, synced before the rename (see `stylos_fs`).
+    stylos_fs::write_atomic_with(path, |w| {
+        encode_into(w, scene)?;
+        w.flush()?;
+        w.get_ref().sync_all()
+    })
+    .map_err(|e| match e {
+        stylos_fs::FsError::Io { source, .. } => write_err(source),
+        other => write_err(std::io::Error::other(other.to_string())),
+    })
 }
 
 /// The PLY bytes of `scene` (for a browser download, for example).
@@ -50,19 +46,6 @@ pub fn encode_ply(scene: &GaussianScene) -> Result<Vec<u8>, crate::scene::SceneE
     // Writing into a Vec cannot fail.
     let _ = encode_into(&mut out, scene);
     Ok(out)
-}
-
-fn temp_path(path: &Path) -> std::io::Result<PathBuf> {
-    let name = path.file_name().ok_or_else(|| {
-        std::io::Error::new(
-            std::io::ErrorKind::InvalidInput,
-            "the path has no file name",
-        )
-    })?;
-    let mut tmp = std::ffi::OsString::from(".");
-    tmp.push(name);
-    tmp.push(format!(".tmp-{}", std::process::id()));
-    Ok(path.with_file_name(tmp))
 }
 
 /// Header and rows; `scene` must be valid.

@@ -1,0 +1,22 @@
+//! Writing into a user's folders without ever losing their files.
+//!
+//! - [`write_atomic`] and [`write_atomic_with`] write a file under a temporary name beside it and
+//!   rename it into place, so a reader never sees half a file and a failed write leaves nothing.
+//! - [`OutputFolder`] builds a whole output folder under a unique temporary sibling
+//!   (`<out>.partial-<pid>`) and renames it into place at the end; it refuses targets that could
+//!   hold a user's data (`.`, `..`, `/`, the home folder, a folder above the current one, an existing
+//!   folder Stylos-rs did not write) and replaces an existing folder only when it is a previous
+//!   Stylos-rs output (its `run.json` says `"generator": "stylos-rs"`, see [`marker`]).
+//! - [`interrupt`]: every temporary path made here is registered while it exists; after
+//!   [`interrupt::install`] a Ctrl-C (SIGINT, SIGTERM, SIGHUP) removes them and exits with 130.
+mod atomic;
+mod error;
+pub mod interrupt;
+pub mod marker;
+mod output_folder;
+mod target;
+
+pub use atomic::{write_atomic, write_atomic_with};
+pub use error::{FsError, Result};
+pub use output_folder::{ExportFolder, OutputFolder};
+pub use target::check_target;
