@@ -9,8 +9,11 @@
 //!   Stylos-rs output (its `run.json` says `"generator": "stylos-rs"`, see [`marker`]).
 //! - [`interrupt`]: every temporary path made here is registered while it exists; after
 //!   [`interrupt::install`] a Ctrl-C (SIGINT, SIGTERM, SIGHUP) removes them and exits with 130.
+//! - [`decode_image`]: images decoded under a pixel cap read from the header, for every reader of
+//!   images in the workspace.
 mod atomic;
 mod error;
+mod image_input;
 pub mod interrupt;
 pub mod marker;
 mod output_folder;
@@ -18,5 +21,8 @@ mod target;
 
 pub use atomic::{write_atomic, write_atomic_with};
 pub use error::{FsError, Result};
+pub use image_input::{
+    ImageInputError, MAX_IMAGE_PIXELS, MAX_IMAGE_SIDE, decode_image, decode_image_within,
+};
 pub use output_folder::{ExportFolder, OutputFolder};
 pub use target::check_target;

@@ -80,6 +80,38 @@ impl std::fmt::Debug for WeightFile {
     }
 }
 
+/// The safetensors crate adds the last tensor's end to the header size without a check, so a
+/// header whose offsets lie past the end of the file is refused here first. Headers it refuses on
+/// its own (too short, too long, not JSON) are left to it.
+fn check_offsets(file: &Path, bytes: &[u8]) -> Result<(), WeightsError> {
+    const MAX_HEADER: u64 = 100_000_000;
+    let Some(len) = bytes.get(..8) else {
+        return Ok(());
+    };
+    let n = u64::from_le_bytes(len.try_into().expect("8 bytes"));
+    if n > MAX_HEADER || n > bytes.len() as u64 - 8 {
+        return Ok(());
+    }
+    let data_len = bytes.len() as u64 - 8 - n;
+    let Ok(serde_json::Value::Object(tensors)) =
+        serde_json::from_slice::<serde_json::Value>(&bytes[8..8 + n as usize])
+    else {
+        return Ok(());
+    };
+    for (name, t) in &tensors {
+        let offsets = t.get("data_offsets").and_then(|o| o.as_array());
+        for end in offsets.into_iter().flatten().filter_map(|o| o.as_u64()) {
+            if end > data_len {
+                return Err(format_err(
+                    file,
+                    format!("tensor `{name}` ends at byte {end} of a {data_len}-byte data section"),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 fn format_err(file: &Path, e: impl std::fmt::Display) -> WeightsError {
     WeightsError::Format {
         file: file.to_path_buf(),
@@ -108,6 +140,7 @@ impl WeightFile {
     }
 
     fn from_bytes_inner(path: PathBuf, map: Bytes) -> Result<Self, WeightsError> {
+        check_offsets(&path, &map)?;
         let (header_len, metadata) =
             SafeTensors::read_metadata(&map).map_err(|e| format_err(&path, e))?;
         Ok(Self {

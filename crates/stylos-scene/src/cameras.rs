@@ -35,8 +35,19 @@ struct Entry {
 /// Reads named cameras; every camera is checked to be a finite rigid transform with positive
 /// focal lengths.
 pub fn read(path: &Path) -> Result<Vec<(String, Camera)>> {
-    let text = std::fs::read_to_string(path).map_err(|e| SceneError::io(path, e))?;
-    let file: File = serde_json::from_str(&text)
+    parse(path, &crate::read_capped(path, MAX_FILE_BYTES)?)
+}
+
+/// `cameras.json` files larger than this are refused before they are read.
+pub const MAX_FILE_BYTES: u64 = 64 << 20;
+/// The most cameras a file may list.
+pub const MAX_CAMERAS: usize = 4096;
+/// The largest image side a camera may have.
+pub const MAX_SIDE: u32 = 1 << 15;
+
+/// [`read`] of bytes read elsewhere; `path` names the file in messages.
+pub fn parse(path: &Path, bytes: &[u8]) -> Result<Vec<(String, Camera)>> {
+    let file: File = serde_json::from_slice(bytes)
         .map_err(|e| SceneError::format(path, format!("not a cameras file ({e})")))?;
     if file.convention != "opencv" {
         return Err(SceneError::format(
@@ -45,6 +56,12 @@ pub fn read(path: &Path) -> Result<Vec<(String, Camera)>> {
                 "convention `{}` (only `opencv` is supported)",
                 file.convention
             ),
+        ));
+    }
+    if file.cameras.len() > MAX_CAMERAS {
+        return Err(SceneError::format(
+            path,
+            format!("{} cameras (at most {MAX_CAMERAS})", file.cameras.len()),
         ));
     }
     file.cameras
@@ -60,6 +77,12 @@ pub fn read(path: &Path) -> Result<Vec<(String, Camera)>> {
             }
             if !(e.fx > 0.0 && e.fy > 0.0) || e.width == 0 || e.height == 0 {
                 return Err(bad("focal lengths and sizes must be positive"));
+            }
+            if e.width > MAX_SIDE || e.height > MAX_SIDE {
+                return Err(bad(&format!(
+                    "a {}×{} image (sides at most {MAX_SIDE})",
+                    e.width, e.height
+                )));
             }
             let m = e.world_to_camera;
             let r = [0, 1, 2].map(|i| [m[i][0], m[i][1], m[i][2]]);

@@ -8,6 +8,7 @@
 //! folder (no `..`, no absolute paths, no schemes); every accessor is bounds-checked against its
 //! buffer before it is read; indices must address existing vertices; scenes over [`MAX_TRIANGLES`]
 //! are refused.
+use std::borrow::Cow;
 use std::path::{Component, Path, PathBuf};
 
 use base64::Engine;
@@ -22,6 +23,10 @@ use crate::{Result, SceneError};
 pub const MAX_TRIANGLES: usize = 4 << 20;
 /// Texture pixels a scene may have in all.
 pub const MAX_TEXTURE_PIXELS: u64 = 1 << 27;
+/// Node instances (a node reached through several parents counts each time) a scene may draw.
+pub const MAX_NODE_INSTANCES: usize = 1 << 20;
+/// glTF, GLB and external buffer or image files larger than this are refused before reading.
+pub const MAX_FILE_BYTES: u64 = 2 << 30;
 
 /// How a texture is sampled (from the glTF sampler).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -140,7 +145,7 @@ impl MeshScene {
 
 /// Loads a `.gltf` or `.glb` file.
 pub fn load(path: &Path) -> Result<MeshScene> {
-    let bytes = std::fs::read(path).map_err(|e| SceneError::io(path, e))?;
+    let bytes = crate::read_capped(path, MAX_FILE_BYTES)?;
     let folder = path.parent().unwrap_or(Path::new("."));
     load_bytes(path, &bytes, folder)
 }
@@ -148,6 +153,7 @@ pub fn load(path: &Path) -> Result<MeshScene> {
 /// Loads glTF bytes; external files are looked up in `folder`, `path` names the file in errors.
 pub fn load_bytes(path: &Path, bytes: &[u8], folder: &Path) -> Result<MeshScene> {
     let bad = |problem: String| SceneError::format(path, problem);
+    check_glb_header(bytes).map_err(bad)?;
     let gltf =
         gltf::Gltf::from_slice(bytes).map_err(|e| bad(format!("not a valid glTF file ({e})")))?;
     let doc = &gltf.document;
@@ -155,13 +161,16 @@ pub fn load_bytes(path: &Path, bytes: &[u8], folder: &Path) -> Result<MeshScene>
         .buffers()
         .map(|b| {
             let data = match b.source() {
-                gltf::buffer::Source::Bin => gltf.blob.clone().ok_or_else(|| {
-                    bad(format!(
-                        "buffer {} refers to a GLB chunk that is missing",
-                        b.index()
-                    ))
-                })?,
-                gltf::buffer::Source::Uri(uri) => fetch(path, folder, uri)?,
+                // The GLB chunk is shared by every buffer that names it, never copied.
+                gltf::buffer::Source::Bin => {
+                    gltf.blob.as_deref().map(Cow::Borrowed).ok_or_else(|| {
+                        bad(format!(
+                            "buffer {} refers to a GLB chunk that is missing",
+                            b.index()
+                        ))
+                    })?
+                }
+                gltf::buffer::Source::Uri(uri) => Cow::Owned(fetch(path, folder, uri)?),
             };
             if data.len() < b.length() {
                 return Err(bad(format!(
@@ -181,13 +190,10 @@ pub fn load_bytes(path: &Path, bytes: &[u8], folder: &Path) -> Result<MeshScene>
             gltf::image::Source::Uri { uri, .. } => fetch(path, folder, uri)?,
             gltf::image::Source::View { view, .. } => view_bytes(path, &buffers, &view)?.to_vec(),
         };
-        let decoded = image::load_from_memory(&data)
-            .map_err(|e| {
-                bad(format!(
-                    "image {} is not a readable image ({e})",
-                    img.index()
-                ))
-            })?
+        // Each image's size is checked against what is left of the budget before decoding.
+        let budget = MAX_TEXTURE_PIXELS.saturating_sub(texture_pixels);
+        let decoded = stylos_fs::decode_image_within(&data, false, budget)
+            .map_err(|e| bad(format!("image {}: {e}", img.index())))?
             .to_rgba8();
         texture_pixels += decoded.width() as u64 * decoded.height() as u64;
         if texture_pixels > MAX_TEXTURE_PIXELS {
@@ -244,9 +250,17 @@ pub fn load_bytes(path: &Path, bytes: &[u8], folder: &Path) -> Result<MeshScene>
     let mut stack: Vec<(gltf::Node, [[f32; 4]; 4], usize)> =
         root.nodes().map(|n| (n, IDENTITY, 0)).collect();
     let mut triangles = 0usize;
+    let mut visits = 0usize;
     while let Some((node, parent, depth)) = stack.pop() {
         if depth > 64 {
             return Err(bad("the node hierarchy is deeper than 64 levels".into()));
+        }
+        // Nodes may be shared between parents: a few kilobytes can name 2^64 instances.
+        visits += 1;
+        if visits > MAX_NODE_INSTANCES {
+            return Err(bad(format!(
+                "the scene instances more than {MAX_NODE_INSTANCES} nodes"
+            )));
         }
         let m = mul(&parent, &column_major(node.transform().matrix()));
         if let Some(cam) = node.camera()
@@ -394,10 +408,28 @@ fn fetch(path: &Path, folder: &Path, uri: &str) -> Result<Vec<u8>> {
     let (real, base) = (file.canonicalize(), folder.canonicalize());
     match (real, base) {
         (Ok(real), Ok(base)) if real.starts_with(&base) => {
-            std::fs::read(&real).map_err(|e| bad(format!("`{uri}`: {e}")))
+            crate::read_capped(&real, MAX_FILE_BYTES).map_err(|e| bad(format!("`{uri}`: {e}")))
         }
         (Ok(_), Ok(_)) => Err(bad(format!("URI `{uri}` leads outside the model's folder"))),
         (Err(e), _) | (_, Err(e)) => Err(bad(format!("`{uri}`: {e}"))),
+    }
+}
+
+/// A GLB file's 12-byte header must be whole and its length field cover at least itself (the
+/// `gltf` crate subtracts 12 from it unchecked).
+fn check_glb_header(bytes: &[u8]) -> std::result::Result<(), String> {
+    if !bytes.starts_with(b"glTF") {
+        return Ok(());
+    }
+    let field = |i: usize| {
+        bytes
+            .get(i..i + 4)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+    };
+    match field(8) {
+        Some(length) if length >= 12 => Ok(()),
+        Some(length) => Err(format!("a GLB header with length {length} (at least 12)")),
+        None => Err("a GLB file shorter than its 12-byte header".into()),
     }
 }
 
@@ -420,7 +452,7 @@ fn percent_decode(s: &str) -> Option<String> {
 
 fn view_bytes<'a>(
     path: &Path,
-    buffers: &'a [Vec<u8>],
+    buffers: &'a [Cow<'_, [u8]>],
     view: &gltf::buffer::View,
 ) -> Result<&'a [u8]> {
     let data = &buffers[view.buffer().index()];
@@ -436,7 +468,7 @@ fn view_bytes<'a>(
 /// The elements of an accessor as raw little-endian component bytes, bounds-checked.
 fn elements<'a>(
     path: &Path,
-    buffers: &'a [Vec<u8>],
+    buffers: &'a [Cow<'_, [u8]>],
     acc: &gltf::Accessor,
     what: &str,
 ) -> Result<(Vec<&'a [u8]>, usize)> {
@@ -467,9 +499,10 @@ fn elements<'a>(
         )));
     }
     let start = acc.offset();
-    let end = count.checked_sub(1).map_or(Some(start), |c| {
-        c.checked_mul(stride)
-            .and_then(|o| o.checked_add(start + size))
+    let end = start.checked_add(size).and_then(|first_end| {
+        count.checked_sub(1).map_or(Some(first_end), |c| {
+            c.checked_mul(stride)?.checked_add(first_end)
+        })
     });
     if end.is_none_or(|e| e > bytes.len()) {
         return Err(bad(format!(
@@ -503,7 +536,7 @@ fn component(data_type: DataType, normalized: bool, b: &[u8]) -> f32 {
 
 fn read_floats(
     path: &Path,
-    buffers: &[Vec<u8>],
+    buffers: &[Cow<'_, [u8]>],
     acc: &gltf::Accessor,
     dims: Dimensions,
     what: &str,
@@ -532,7 +565,11 @@ fn read_floats(
         .collect())
 }
 
-fn read_colors(path: &Path, buffers: &[Vec<u8>], acc: &gltf::Accessor) -> Result<Vec<[f32; 4]>> {
+fn read_colors(
+    path: &Path,
+    buffers: &[Cow<'_, [u8]>],
+    acc: &gltf::Accessor,
+) -> Result<Vec<[f32; 4]>> {
     let dims = acc.dimensions();
     if !matches!(dims, Dimensions::Vec3 | Dimensions::Vec4) {
         return Err(SceneError::format(
@@ -550,7 +587,7 @@ fn read_colors(path: &Path, buffers: &[Vec<u8>], acc: &gltf::Accessor) -> Result
     Ok(v)
 }
 
-fn read_indices(path: &Path, buffers: &[Vec<u8>], acc: &gltf::Accessor) -> Result<Vec<u32>> {
+fn read_indices(path: &Path, buffers: &[Cow<'_, [u8]>], acc: &gltf::Accessor) -> Result<Vec<u32>> {
     if acc.dimensions() != Dimensions::Scalar
         || !matches!(
             acc.data_type(),

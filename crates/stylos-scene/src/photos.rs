@@ -5,36 +5,27 @@
 use std::path::{Path, PathBuf};
 
 use image::imageops::FilterType;
-use image::{DynamicImage, ImageDecoder, ImageReader};
 
 use crate::{ContentView, Result, Rgb8, SceneError};
 
 /// The network's input side and patch size.
 pub const SIDE: u32 = 448;
 pub const PATCH: u32 = 14;
-/// Photos with more pixels than this are refused before decoding.
-pub const MAX_PIXELS: u64 = 1 << 28;
+/// Photo files larger than this are refused before they are read.
+pub const MAX_FILE_BYTES: u64 = 1 << 30;
 
 /// Loads one photo upright (EXIF orientation applied) as 8-bit RGB.
 pub fn load(path: &Path) -> Result<Rgb8> {
-    let bad =
-        |e: &dyn std::fmt::Display| SceneError::format(path, format!("not a readable image ({e})"));
-    let reader = ImageReader::open(path)
-        .map_err(|e| SceneError::io(path, e))?
-        .with_guessed_format()
-        .map_err(|e| SceneError::io(path, e))?;
-    let mut decoder = reader.into_decoder().map_err(|e| bad(&e))?;
-    let (w, h) = decoder.dimensions();
-    if w as u64 * h as u64 > MAX_PIXELS {
-        return Err(SceneError::format(
-            path,
-            format!("a {w}×{h} image is too large"),
-        ));
-    }
-    let orientation = decoder.orientation().map_err(|e| bad(&e))?;
-    let mut img = DynamicImage::from_decoder(decoder).map_err(|e| bad(&e))?;
-    img.apply_orientation(orientation);
-    let rgb = img.to_rgb8();
+    decode(path, &crate::read_capped(path, MAX_FILE_BYTES)?)
+}
+
+/// Decodes one photo's bytes upright (EXIF orientation applied) as 8-bit RGB; images over
+/// [`stylos_fs::MAX_IMAGE_PIXELS`] are refused from their header, before decoding. `path` names
+/// the photo in messages.
+pub fn decode(path: &Path, bytes: &[u8]) -> Result<Rgb8> {
+    let rgb = stylos_fs::decode_image(bytes, true)
+        .map_err(|e| SceneError::format(path, e.to_string()))?
+        .to_rgb8();
     Rgb8::new(rgb.width(), rgb.height(), rgb.into_raw())
 }
 
@@ -73,17 +64,28 @@ pub enum Fit {
     Crop { width: u32, height: u32 },
 }
 
-/// A photo sized for the network.
+/// A photo sized for the network. A photo so elongated that the intermediate image would exceed
+/// [`stylos_fs::MAX_IMAGE_PIXELS`] is refused.
 pub fn fit(img: &Rgb8, fit: Fit) -> Result<Rgb8> {
     let src = image::RgbImage::from_raw(img.width, img.height, img.data.clone())
         .ok_or_else(|| SceneError::Input("image size and data disagree".into()))?;
+    let resize = |w: u32, h: u32| {
+        if w as u64 * h as u64 > stylos_fs::MAX_IMAGE_PIXELS {
+            return Err(SceneError::Input(format!(
+                "a {}×{} photo is too elongated to be sized for the network",
+                img.width, img.height
+            )));
+        }
+        Ok(image::imageops::resize(&src, w, h, FilterType::CatmullRom))
+    };
     let out = match fit {
         Fit::Square => {
             let short = img.width.min(img.height);
             // The long side as the original code computes it: int(long · 448 / short).
-            let scale = |v: u32| ((v as u64 * SIDE as u64) / short as u64) as u32;
+            let scale =
+                |v: u32| ((v as u64 * SIDE as u64) / short as u64).min(u32::MAX as u64) as u32;
             let (w, h) = (scale(img.width).max(SIDE), scale(img.height).max(SIDE));
-            let resized = image::imageops::resize(&src, w, h, FilterType::CatmullRom);
+            let resized = resize(w, h)?;
             let (left, top) = ((w - SIDE) / 2, (h - SIDE) / 2);
             image::imageops::crop_imm(&resized, left, top, SIDE, SIDE).to_image()
         }
@@ -96,7 +98,7 @@ pub fn fit(img: &Rgb8, fit: Fit) -> Result<Rgb8> {
             let scale = (width as f64 / img.width as f64).max(height as f64 / img.height as f64);
             let side = |v: u32, min: u32| ((v as f64 * scale).round() as u32).max(min);
             let (w, h) = (side(img.width, width), side(img.height, height));
-            let resized = image::imageops::resize(&src, w, h, FilterType::CatmullRom);
+            let resized = resize(w, h)?;
             let (left, top) = ((w - width) / 2, (h - height) / 2);
             image::imageops::crop_imm(&resized, left, top, width, height).to_image()
         }
@@ -105,7 +107,7 @@ pub fn fit(img: &Rgb8, fit: Fit) -> Result<Rgb8> {
                 as u32)
                 .max(1)
                 * PATCH;
-            image::imageops::resize(&src, SIDE, h, FilterType::CatmullRom)
+            resize(SIDE, h)?
         }
     };
     Rgb8::new(out.width(), out.height(), out.into_raw())

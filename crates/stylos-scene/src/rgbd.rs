@@ -14,13 +14,16 @@
 use std::path::Path;
 
 use exr::prelude::{
-    FlatSamples, Image, SpecificChannels, Vec2, WritableImage, read_first_flat_layer_from_file,
+    FlatSamples, Image, ReadChannels, ReadLayers, SpecificChannels, Vec2, WritableImage,
 };
 
 use crate::{ContentView, Result, Rgb8, SceneError};
 
-/// Depth maps larger than this many pixels are refused (a corrupt header, not a real capture).
-pub const MAX_PIXELS: usize = 1 << 28;
+/// Depth maps larger than this many pixels are refused from their header, before decoding (as
+/// images are).
+pub const MAX_PIXELS: usize = stylos_fs::MAX_IMAGE_PIXELS as usize;
+/// Image and depth files larger than this are refused before they are read.
+pub const MAX_FILE_BYTES: u64 = 1 << 30;
 
 /// Reads every view of an RGB-D folder.
 pub fn read(folder: &Path) -> Result<Vec<ContentView>> {
@@ -116,10 +119,16 @@ fn write_into(dir: &Path, views: &[ContentView]) -> Result<()> {
     crate::cameras::write(&dir.join("cameras.json"), &cams)
 }
 
-/// Reads an 8-bit RGB image (PNG or JPEG; other bit depths are converted).
+/// Reads an 8-bit RGB image (PNG or JPEG; other bit depths are converted), under the pixel cap
+/// of [`stylos_fs::decode_image`].
 pub fn read_rgb(path: &Path) -> Result<Rgb8> {
-    let img = image::open(path)
-        .map_err(|e| SceneError::format(path, format!("not a readable image ({e})")))?
+    read_rgb_bytes(path, &crate::read_capped(path, MAX_FILE_BYTES)?)
+}
+
+/// [`read_rgb`] of bytes read elsewhere; `path` names the image in messages.
+pub fn read_rgb_bytes(path: &Path, bytes: &[u8]) -> Result<Rgb8> {
+    let img = stylos_fs::decode_image(bytes, false)
+        .map_err(|e| SceneError::format(path, e.to_string()))?
         .to_rgb8();
     Rgb8::new(img.width(), img.height(), img.into_raw())
 }
@@ -137,13 +146,42 @@ pub fn write_rgb(path: &Path, rgb: &Rgb8) -> Result<()> {
 /// Reads the `Z` channel of an EXR file (f32, f16 or u32 samples) as (width, height, values).
 /// Non-finite or negative depths are errors.
 pub fn read_depth(path: &Path) -> Result<(u32, u32, Vec<f32>)> {
-    let image = read_first_flat_layer_from_file(path)
-        .map_err(|e| SceneError::format(path, format!("not a readable EXR file ({e})")))?;
+    read_depth_bytes(path, &crate::read_capped(path, MAX_FILE_BYTES)?)
+}
+
+/// [`read_depth`] of bytes read elsewhere; `path` names the file in messages. Every layer's size
+/// is checked against [`MAX_PIXELS`] from the header before any sample is decoded.
+pub fn read_depth_bytes(path: &Path, bytes: &[u8]) -> Result<(u32, u32, Vec<f32>)> {
+    let unreadable =
+        |e: exr::error::Error| SceneError::format(path, format!("not a readable EXR file ({e})"));
+    let meta = exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(bytes), false)
+        .map_err(unreadable)?;
+    for header in meta.headers.iter() {
+        let (w, h) = (header.layer_size.width(), header.layer_size.height());
+        let samples = (w as u64)
+            .saturating_mul(h as u64)
+            .saturating_mul(header.channels.list.len() as u64);
+        if w == 0 || h == 0 || w.saturating_mul(h) > MAX_PIXELS || samples > 4 * MAX_PIXELS as u64 {
+            return Err(SceneError::format(
+                path,
+                format!(
+                    "a {w}×{h} depth map with {} channels",
+                    header.channels.list.len()
+                ),
+            ));
+        }
+    }
+    let image = exr::prelude::read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .all_channels()
+        .first_valid_layer()
+        .all_attributes()
+        .non_parallel()
+        .from_buffered(std::io::Cursor::new(bytes))
+        .map_err(unreadable)?;
     let layer = &image.layer_data;
     let (w, h) = (layer.size.width(), layer.size.height());
-    if w * h > MAX_PIXELS || w == 0 || h == 0 {
-        return Err(SceneError::format(path, format!("a {w}×{h} depth map")));
-    }
     let channel = layer
         .channel_data
         .list

@@ -7,6 +7,11 @@ use image::imageops::FilterType;
 
 use super::{MIN_SIDE, Result, STYLE_SIZE, StyleError};
 
+/// Style images whose long side is more than this many times the short one are refused.
+pub const MAX_ASPECT: usize = 16;
+/// Style image files larger than this are refused before they are read.
+pub const MAX_FILE_BYTES: u64 = 1 << 30;
+
 /// An 8-bit RGB image, row-major.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct RgbImage {
@@ -23,6 +28,14 @@ impl RgbImage {
             path: path.to_path_buf(),
             problem,
         };
+        let len = std::fs::metadata(path)
+            .map_err(|e| err(e.to_string()))?
+            .len();
+        if len > MAX_FILE_BYTES {
+            return Err(err(format!(
+                "{len} bytes, over the limit of {MAX_FILE_BYTES}"
+            )));
+        }
         let bytes = std::fs::read(path).map_err(|e| err(e.to_string()))?;
         Self::decode(&bytes).map_err(|e| match e {
             StyleError::Input(problem) => err(problem),
@@ -32,8 +45,8 @@ impl RgbImage {
 
     /// Decodes image bytes (any format the `image` crate reads with the enabled codecs).
     pub fn decode(bytes: &[u8]) -> Result<Self> {
-        let img = image::load_from_memory(bytes)
-            .map_err(|e| StyleError::Input(format!("not a readable image ({e})")))?;
+        let img =
+            stylos_fs::decode_image(bytes, false).map_err(|e| StyleError::Input(e.to_string()))?;
         let rgba = img.to_rgba8();
         let (w, h) = (rgba.width() as usize, rgba.height() as usize);
         // Transparent pixels over white.
@@ -57,6 +70,14 @@ impl RgbImage {
         if self.width < MIN_SIDE || self.height < MIN_SIDE {
             return Err(StyleError::Input(format!(
                 "the image is {}×{}; both sides must be at least {MIN_SIDE} px",
+                self.width, self.height
+            )));
+        }
+        // The predictor sees the short side at 256 px: a strip would grow to billions of pixels.
+        let (long, short) = (self.width.max(self.height), self.width.min(self.height));
+        if long > MAX_ASPECT * short {
+            return Err(StyleError::Input(format!(
+                "the image is {}×{}; its long side may be at most {MAX_ASPECT}× its short side",
                 self.width, self.height
             )));
         }

@@ -4,6 +4,11 @@ use std::collections::BTreeMap;
 
 use super::{Result, StylosError};
 
+/// The largest width, head size or patch size a checkpoint may declare.
+const MAX_DIM: usize = 1 << 20;
+/// The most blocks a stack (DINOv2, aggregator, style aggregator, camera trunk) may have.
+const MAX_BLOCKS: usize = 1024;
+
 /// Where the style aggregator's CrossBlocks attend (§2.6).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum StyleOrder {
@@ -278,20 +283,34 @@ impl StylosConfig {
                 .map(Vec::as_slice)
                 .ok_or_else(|| StylosError::Config(format!("no tensor `encoder.{name}`")))
         };
+        // Every width and count is bounded, so that a crafted header cannot make the products
+        // below overflow or a loop over blocks run for ever.
         let dim = |name: &str, axis: usize| -> Result<usize> {
-            get(name)?
-                .get(axis)
-                .copied()
-                .ok_or_else(|| StylosError::Config(format!("`encoder.{name}` has no axis {axis}")))
+            let d = get(name)?.get(axis).copied().ok_or_else(|| {
+                StylosError::Config(format!("`encoder.{name}` has no axis {axis}"))
+            })?;
+            if d > MAX_DIM {
+                return Err(StylosError::Config(format!(
+                    "`encoder.{name}` axis {axis} is {d} (at most {MAX_DIM})"
+                )));
+            }
+            Ok(d)
         };
-        let count = |prefix: &str| -> usize {
-            shapes
+        let count = |prefix: &str| -> Result<usize> {
+            let n = shapes
                 .keys()
                 .filter_map(|k| k.strip_prefix(prefix))
                 .filter_map(|rest| rest.split('.').next()?.parse::<usize>().ok())
-                .map(|i| i + 1)
+                .map(|i| i.saturating_add(1))
                 .max()
-                .unwrap_or(0)
+                .unwrap_or(0);
+            if n > MAX_BLOCKS {
+                return Err(StylosError::Config(format!(
+                    "`encoder.{prefix}{}`: more than {MAX_BLOCKS} blocks",
+                    n - 1
+                )));
+            }
+            Ok(n)
         };
         if shapes
             .keys()
@@ -322,16 +341,19 @@ impl StylosConfig {
         let cd = dim("aggregator.patch_embed.cls_token", 2)?;
         let dinov2 = Dinov2Config {
             embed_dim: cd,
-            depth: count("aggregator.patch_embed.blocks."),
+            depth: count("aggregator.patch_embed.blocks.")?,
             // DINOv2 has no qk-norm to show its head width; the released and the reference models use
             // the aggregator's head count.
             num_heads: heads,
             mlp_hidden: dim("aggregator.patch_embed.blocks.0.mlp.fc1.weight", 0)?,
             num_register_tokens: dim("aggregator.patch_embed.register_tokens", 1)?,
-            patch_size: dim("aggregator.patch_embed.patch_embed.proj.weight", 2)?,
+            patch_size: match dim("aggregator.patch_embed.patch_embed.proj.weight", 2)? {
+                0 => return Err(StylosError::Config("the patch size is 0".into())),
+                p => p,
+            },
             pos_embed_len: dim("aggregator.patch_embed.pos_embed", 1)?,
         };
-        let depth = count("aggregator.frame_blocks.");
+        let depth = count("aggregator.frame_blocks.")?;
         let aggregator = AggregatorConfig {
             embed_dim: c,
             depth,
@@ -342,7 +364,7 @@ impl StylosConfig {
         };
         let mut order = Vec::new();
         for o in [StyleOrder::Global, StyleOrder::Frame] {
-            if count(&format!("style_aggregator.{}.", o.blocks())) > 0 {
+            if count(&format!("style_aggregator.{}.", o.blocks()))? > 0 {
                 order.push(o);
             }
         }
@@ -359,7 +381,7 @@ impl StylosConfig {
             .ok_or_else(|| StylosError::Config("no style aggregator blocks".into()))?;
         let blocks = format!("style_aggregator.{}", first.blocks());
         let style = StyleConfig {
-            depth: count(&format!("{blocks}.")),
+            depth: count(&format!("{blocks}."))?,
             num_heads: c / dim(&format!("{blocks}.0.attn.q_norm.weight"), 0)?.max(1),
             mlp_hidden: dim(&format!("{blocks}.0.mlp.fc1.weight"), 0)?,
             num_register_tokens: dim("style_aggregator.register_token", 2)?,
@@ -369,7 +391,7 @@ impl StylosConfig {
         let dcam = dim("camera_head.embed_pose.weight", 0)?;
         let camera_head = CameraHeadConfig {
             dim: dcam,
-            trunk_depth: count("camera_head.trunk."),
+            trunk_depth: count("camera_head.trunk.")?,
             num_heads: heads,
             mlp_hidden: dim("camera_head.trunk.0.mlp.fc1.weight", 0)?,
             pose_branch_hidden: dim("camera_head.pose_branch.fc1.weight", 0)?,

@@ -6,6 +6,10 @@ use super::PlyError;
 
 /// Headers longer than this are rejected (real 3DGS headers are a few hundred bytes to a few KiB).
 pub(crate) const HEADER_LIMIT: u64 = 1 << 20;
+/// Elements a header may declare (3DGS files have one or two).
+pub(crate) const MAX_ELEMENTS: usize = 256;
+/// Properties an element may declare (degree-3 3DGS vertices have 62).
+pub(crate) const MAX_PROPERTIES: usize = 1024;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum Format {
@@ -216,6 +220,9 @@ pub(crate) fn read_header<R: BufRead>(r: &mut R, file: &str) -> Result<Header, P
                 let count = count
                     .parse::<u64>()
                     .map_err(|_| bad(line_no, format!("bad element count `{count}`")))?;
+                if elements.len() >= MAX_ELEMENTS {
+                    return Err(bad(line_no, format!("more than {MAX_ELEMENTS} elements")));
+                }
                 if elements.iter().any(|e| e.name == *name) {
                     return Err(bad(line_no, format!("second element named `{name}`")));
                 }
@@ -250,6 +257,15 @@ pub(crate) fn read_header<R: BufRead>(r: &mut R, file: &str) -> Result<Header, P
                     }
                     _ => return Err(bad(line_no, format!("malformed property line `{text}`"))),
                 };
+                if element.props.len() >= MAX_PROPERTIES {
+                    return Err(bad(
+                        line_no,
+                        format!(
+                            "more than {MAX_PROPERTIES} properties in element `{}`",
+                            element.name
+                        ),
+                    ));
+                }
                 if element.props.iter().any(|p| p.name == name) {
                     return Err(bad(
                         line_no,

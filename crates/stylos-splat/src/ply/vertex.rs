@@ -12,6 +12,8 @@ const OPACITY: usize = 6;
 const SCALE: usize = 7;
 const ROT: usize = 10;
 const REST: usize = 14;
+/// `f_rest_*` properties of SH degree 3, the most this reader takes.
+const MAX_REST: usize = 45;
 
 const REQUIRED: [&str; REST] = [
     "x", "y", "z", "f_dc_0", "f_dc_1", "f_dc_2", "opacity", "scale_0", "scale_1", "scale_2",
@@ -46,7 +48,21 @@ impl VertexLayout {
             let slot = if let Some(i) = REQUIRED.iter().position(|r| *r == p.name) {
                 found[i] = true;
                 Some(i)
-            } else if let Some(j) = p.name.strip_prefix("f_rest_").and_then(|j| j.parse().ok()) {
+            } else if let Some(j) = p
+                .name
+                .strip_prefix("f_rest_")
+                .and_then(|j| j.parse::<usize>().ok())
+            {
+                // Degree 3 has 45 of them; a larger index is no SH band this reader knows.
+                if j >= MAX_REST {
+                    return Err(PlyError::ShRest {
+                        file: file.into(),
+                        message: format!(
+                            "property {}: f_rest_ runs 0..{MAX_REST} (SH degree 3)",
+                            p.name
+                        ),
+                    });
+                }
                 rest_indices.push(j);
                 Some(REST + j)
             } else {
@@ -67,6 +83,13 @@ impl VertexLayout {
             });
         }
         let count = rest_indices.len();
+        rest_indices.sort_unstable();
+        if let Some(w) = rest_indices.windows(2).find(|w| w[0] == w[1]) {
+            return Err(PlyError::ShRest {
+                file: file.into(),
+                message: format!("f_rest_{} appears twice", w[0]),
+            });
+        }
         let degree = match count {
             0 => 0,
             9 => 1,
