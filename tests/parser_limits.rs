@@ -245,3 +245,87 @@ fn depth_maps_and_camera_files_are_capped_before_decoding() {
         cameras::parse(Path::new("c.json"), many.as_bytes())
     });
 }
+
+/// Inputs the fuzz targets found (see docs/TESTING.md), kept as files.
+#[test]
+fn inputs_found_by_fuzzing_are_clear_errors() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fuzz_regressions");
+    // An EXR whose tiles are declared far larger than its 16×2060 pixels: the reader reserved
+    // 1.9 GB for one block.
+    let exr = std::fs::read(dir.join("exr_chunk_count.exr")).unwrap();
+    refused("exr chunks", "chunks", || {
+        rgbd::read_depth_bytes(Path::new("exr_chunk_count.exr"), &exr)
+    });
+    // A GLB whose POSITION names a missing accessor: the gltf crate's validation panicked.
+    let glb = std::fs::read(dir.join("glb_missing_position_accessor.glb")).unwrap();
+    let folder = std::env::temp_dir();
+    refused("glb accessor", "names accessor 0, of 0", || {
+        gltf_scene::load_bytes(Path::new("m.glb"), &glb, &folder)
+    });
+}
+
+#[test]
+fn malformed_config_json_is_refused_with_the_field_named() {
+    use stylos::model::stylos::ConfigOnly;
+    for (text, fragment) in [
+        ("{", "not JSON"),
+        (r#"{"voxel_size": -1}"#, "voxel_size"),
+        (r#"{"voxel_size": "big"}"#, "voxel_size"),
+        (
+            r#"{"aggregator": {"intermediate_layer_idx": [1, -2]}}"#,
+            "intermediate_layer_idx",
+        ),
+        (
+            r#"{"encoder_cfg": {"style_intermediate_layer_idx": "all"}}"#,
+            "style_intermediate_layer_idx",
+        ),
+        (
+            r#"{"style_aggregator": {"aa_order": "global"}}"#,
+            "style order",
+        ),
+        (
+            r#"{"camera_head": {"num_iterations": 0}}"#,
+            "num_iterations",
+        ),
+        (
+            r#"{"camera_head": {"num_iterations": 1000000000000}}"#,
+            "num_iterations",
+        ),
+    ] {
+        refused(text, fragment, || ConfigOnly::from_json(text));
+    }
+    assert!(ConfigOnly::from_json(r#"{"camera_head": {"num_iterations": 4}}"#).is_ok());
+}
+
+#[test]
+fn photos_with_broken_exif_blocks_still_load_or_fail_in_one_line() {
+    // A JPEG whose APP1 block claims to be EXIF but holds a truncated TIFF header.
+    let img = image::RgbImage::from_pixel(40, 30, image::Rgb([10, 200, 30]));
+    let mut jpeg = std::io::Cursor::new(Vec::new());
+    img.write_to(&mut jpeg, image::ImageFormat::Jpeg).unwrap();
+    let jpeg = jpeg.into_inner();
+    for tiff in [
+        &b"II*\0\xff\xff\xff\x7f"[..],
+        b"MM\0*",
+        b"",
+        b"II*\0\x08\0\0\0\xff\xff",
+    ] {
+        let mut app1 = b"Exif\0\0".to_vec();
+        app1.extend(tiff);
+        let mut out = jpeg[..2].to_vec();
+        out.extend([0xFF, 0xE1]);
+        out.extend(((app1.len() + 2) as u16).to_be_bytes());
+        out.extend(app1);
+        out.extend(&jpeg[2..]);
+        match photos::decode(Path::new("broken-exif.jpg"), &out) {
+            Ok(photo) => assert_eq!((photo.width, photo.height), (40, 30)),
+            Err(e) => {
+                let e = e.to_string();
+                assert!(
+                    e.starts_with("broken-exif.jpg: ") && !e.contains('\n'),
+                    "{e}"
+                );
+            }
+        }
+    }
+}

@@ -61,3 +61,37 @@ fn explain(name: &str, error: anyhow::Error) -> anyhow::Error {
         error.context(format!("{name} failed"))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use stylos::gpu::GpuError;
+
+    #[test]
+    fn a_failed_stage_is_named_and_a_full_gpu_gets_advice() {
+        let oom = GpuError::Device("out of GPU memory: Out of Memory".into());
+        let e = format!("{:#}", explain("stylize + fusion", oom.into()));
+        assert!(
+            e.starts_with(
+                "stylize + fusion failed on the GPU (try fewer --views or a smaller --size): the GPU failed earlier"
+            ),
+            "{e}"
+        );
+        let other = anyhow::anyhow!("scene.glb: no scene");
+        let e = format!("{:#}", explain("content views", other));
+        assert_eq!(e, "content views failed: scene.glb: no scene");
+        let mut stages = Stages::default();
+        let err = stages
+            .run("renders", "renders", || -> Result<()> {
+                Err(GpuError::BindingTooLarge {
+                    what: "tile lists".into(),
+                    bytes: 1 << 31,
+                    limit: 1 << 27,
+                }
+                .into())
+            })
+            .unwrap_err();
+        assert!(format!("{err:#}").contains("renders failed on the GPU"));
+        assert_eq!(stages.to_json(), serde_json::json!({}));
+    }
+}

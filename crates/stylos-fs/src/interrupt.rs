@@ -66,6 +66,7 @@ impl Drop for Tracked {
 }
 
 /// Removes every registered temporary path (deepest first), returning what was removed.
+#[cfg(not(target_arch = "wasm32"))]
 fn remove_all(registry: &mut Registry) -> Vec<PathBuf> {
     let mut removed = Vec::new();
     for (_, path) in registry.paths.drain(..).rev() {

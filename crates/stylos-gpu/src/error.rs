@@ -50,11 +50,12 @@ pub enum GpuError {
 }
 
 /// Words of the messages that mean "the GPU could not hold or finish this much work".
-const TOO_MUCH_WORK: [&str; 4] = [
+const TOO_MUCH_WORK: [&str; 5] = [
     OUT_OF_MEMORY,
     DEVICE_LOST,
     "storage binding limit",
-    "buffer size limit",
+    "maximum buffer size",
+    "max_buffer_size",
 ];
 /// How an out-of-memory error is named.
 pub(crate) const OUT_OF_MEMORY: &str = "out of GPU memory";

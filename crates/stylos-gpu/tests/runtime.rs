@@ -261,3 +261,33 @@ fn a_constant_tensor_keeps_a_derived_texture_out_of_the_pool() {
     );
     b.submit().unwrap();
 }
+
+#[test]
+fn an_allocation_over_the_adapters_limits_is_an_error_that_says_what_to_try() {
+    let ctx = ctx();
+    // Through the tensor API: refused before wgpu sees it.
+    let too_many = (ctx.max_binding_bytes() / 4 + 1) as usize;
+    let err = Tensor::zeros(&ctx, &[too_many, 1], DType::F32).unwrap_err();
+    assert!(GpuError::suggests_less_work(&err.to_string()), "{err}");
+    // Straight to the device, over its largest buffer: wgpu reports it outside any error scope.
+    // That is recorded (wgpu's default would panic) and surfaces as one error at the next check.
+    let over = ctx.limits.max_buffer_size.saturating_add(4);
+    let _buffer = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("too large"),
+        size: over,
+        usage: wgpu::BufferUsages::STORAGE,
+        mapped_at_creation: false,
+    });
+    let err = ctx.check_device().unwrap_err();
+    assert!(matches!(err, GpuError::Device(_)), "{err}");
+    let text = err.to_string();
+    assert!(
+        text.starts_with("the GPU failed earlier in this job"),
+        "{text}"
+    );
+    assert!(GpuError::suggests_less_work(&text), "{text}");
+    // Taken once: the device stays usable for the next job.
+    assert!(ctx.check_device().is_ok());
+    let t = Tensor::from_f32(&ctx, &[3], &[1.0, 2.0, 3.0]).unwrap();
+    assert_eq!(t.to_f32_vec(&ctx).unwrap(), vec![1.0, 2.0, 3.0]);
+}

@@ -154,8 +154,14 @@ pub fn load(path: &Path) -> Result<MeshScene> {
 pub fn load_bytes(path: &Path, bytes: &[u8], folder: &Path) -> Result<MeshScene> {
     let bad = |problem: String| SceneError::format(path, problem);
     check_glb_header(bytes).map_err(bad)?;
-    let gltf =
-        gltf::Gltf::from_slice(bytes).map_err(|e| bad(format!("not a valid glTF file ({e})")))?;
+    let invalid = |e: gltf::Error| bad(format!("not a valid glTF file ({e})"));
+    let raw = gltf::Gltf::from_slice_without_validation(bytes).map_err(invalid)?;
+    // gltf-json 1.4's validation indexes the POSITION accessor before checking it exists.
+    check_position_accessors(raw.document.as_json()).map_err(bad)?;
+    let gltf = gltf::Gltf {
+        document: gltf::Document::from_json(raw.document.into_json()).map_err(invalid)?,
+        blob: raw.blob,
+    };
     let doc = &gltf.document;
     let buffers = doc
         .buffers()
@@ -413,6 +419,25 @@ fn fetch(path: &Path, folder: &Path, uri: &str) -> Result<Vec<u8>> {
         (Ok(_), Ok(_)) => Err(bad(format!("URI `{uri}` leads outside the model's folder"))),
         (Err(e), _) | (_, Err(e)) => Err(bad(format!("`{uri}`: {e}"))),
     }
+}
+
+/// Every primitive's POSITION names an existing accessor (found by fuzzing: the `gltf` crate
+/// panics on one that does not).
+fn check_position_accessors(root: &gltf::json::Root) -> std::result::Result<(), String> {
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, prim) in mesh.primitives.iter().enumerate() {
+            for (semantic, index) in &prim.attributes {
+                if index.value() >= root.accessors.len() {
+                    return Err(format!(
+                        "mesh {m} primitive {p}: attribute {semantic:?} names accessor {}, of {}",
+                        index.value(),
+                        root.accessors.len()
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// A GLB file's 12-byte header must be whole and its length field cover at least itself (the

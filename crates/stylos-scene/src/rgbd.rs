@@ -161,12 +161,29 @@ pub fn read_depth_bytes(path: &Path, bytes: &[u8]) -> Result<(u32, u32, Vec<f32>
         let samples = (w as u64)
             .saturating_mul(h as u64)
             .saturating_mul(header.channels.list.len() as u64);
-        if w == 0 || h == 0 || w.saturating_mul(h) > MAX_PIXELS || samples > 4 * MAX_PIXELS as u64 {
+        // Every chunk holds at least one pixel: a larger chunk count is a corrupt header (and
+        // the reader would allocate an offset table of that many entries).
+        let chunks_ok = header.chunk_count <= w.saturating_mul(h);
+        // The reader reserves one block's uncompressed size per chunk it reads: tiles declared
+        // far larger than the image (found by fuzzing: 1.9 GB for a 748-byte file) are refused.
+        let layer_bytes = w
+            .saturating_mul(h)
+            .saturating_mul(header.channels.bytes_per_pixel);
+        let blocks_ok = header.max_block_byte_size() <= layer_bytes.max(1 << 20);
+        if w == 0
+            || h == 0
+            || w.saturating_mul(h) > MAX_PIXELS
+            || samples > 4 * MAX_PIXELS as u64
+            || !chunks_ok
+            || !blocks_ok
+        {
             return Err(SceneError::format(
                 path,
                 format!(
-                    "a {w}×{h} depth map with {} channels",
-                    header.channels.list.len()
+                    "a {w}×{h} depth map with {} channels in {} chunks of up to {} bytes (too large)",
+                    header.channels.list.len(),
+                    header.chunk_count,
+                    header.max_block_byte_size()
                 ),
             ));
         }

@@ -8,6 +8,8 @@ use super::{Result, StylosError};
 const MAX_DIM: usize = 1 << 20;
 /// The most blocks a stack (DINOv2, aggregator, style aggregator, camera trunk) may have.
 const MAX_BLOCKS: usize = 1024;
+/// The most refinement steps the camera head may take (the released model takes 4).
+const MAX_CAMERA_ITERATIONS: u64 = 64;
 
 /// Where the style aggregator's CrossBlocks attend (§2.6).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -204,9 +206,12 @@ impl ConfigOnly {
         if let Some(n) = at(&["camera_head", "num_iterations"]) {
             c.camera_iterations = n
                 .as_u64()
-                .filter(|&v| v > 0)
-                .ok_or_else(|| StylosError::Config("num_iterations must be positive".into()))?
-                as usize;
+                .filter(|&v| v > 0 && v <= MAX_CAMERA_ITERATIONS)
+                .ok_or_else(|| {
+                    StylosError::Config(format!(
+                        "num_iterations must be between 1 and {MAX_CAMERA_ITERATIONS}"
+                    ))
+                })? as usize;
         }
         Ok(c)
     }

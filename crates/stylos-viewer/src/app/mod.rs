@@ -612,6 +612,15 @@ impl ViewerApp {
     pub fn frame(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
         self.egui_ctx.get_or_insert_with(|| ctx.clone());
+        // A GPU error outside any job (the 3D view's draws) is shown, not lost; a running job
+        // collects its own with its readback.
+        if self.running.is_none()
+            && let Some(e) = self.gpu.take_uncaptured_error()
+        {
+            self.report(format!(
+                "GPU error: {e} (try fewer views or a smaller view size)"
+            ));
+        }
         #[cfg(target_arch = "wasm32")]
         for picked in crate::web::take_picked() {
             match picked {
