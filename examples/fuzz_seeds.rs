@@ -247,7 +247,7 @@ fn gltf_json_for_glb() -> String {
 /// A GLB: header, JSON chunk, BIN chunk (each padded to 4 bytes).
 fn glb(json: &str, bin: &[u8]) -> Vec<u8> {
     let pad = |mut v: Vec<u8>, fill: u8| {
-        while v.len() % 4 != 0 {
+        while !v.len().is_multiple_of(4) {
             v.push(fill);
         }
         v

@@ -1,5 +1,7 @@
 //! Inputs crafted to make a parser allocate, loop or overflow without bound: each is refused with
 //! an error naming the file (found by reading the parsers and by fuzzing; see docs/TESTING.md).
+// The closures return the libraries' own error types, whatever their size.
+#![allow(clippy::result_large_err)]
 use std::path::Path;
 use std::time::{Duration, Instant};
 
@@ -261,6 +263,36 @@ fn inputs_found_by_fuzzing_are_clear_errors() {
     let folder = std::env::temp_dir();
     refused("glb accessor", "names accessor 0, of 0", || {
         gltf_scene::load_bytes(Path::new("m.glb"), &glb, &folder)
+    });
+    // An image with neither a uri nor a bufferView: the gltf crate unwrapped the missing uri.
+    let gltf = std::fs::read(dir.join("gltf_image_without_mime_type.gltf")).unwrap();
+    refused(
+        "gltf image",
+        "image 0: neither a uri nor a bufferView",
+        || gltf_scene::load_bytes(Path::new("m.gltf"), &gltf, &folder),
+    );
+    let text = String::from_utf8(gltf).unwrap();
+    let view = text.replace(r#"{"uki":"tex.png"}"#, r#"{"bufferView":0}"#);
+    refused(
+        "gltf image view",
+        "image 0: a bufferView with no mimeType",
+        || gltf_scene::load_bytes(Path::new("m.gltf"), view.as_bytes(), &folder),
+    );
+    // A 1×7208 JPEG (rotated by its EXIF block): sizing it took seconds; strips are refused.
+    let strip = std::fs::read(dir.join("jpeg_1x7208_strip.jpg")).unwrap();
+    let photo = photos::decode(Path::new("strip.jpg"), &strip).unwrap();
+    assert_eq!(
+        (photo.width.min(photo.height), photo.width.max(photo.height)),
+        (1, 7208)
+    );
+    refused("strip", "at most 16:1", || {
+        photos::fit(
+            &photo,
+            photos::Fit::Crop {
+                width: 28,
+                height: 28,
+            },
+        )
     });
 }
 

@@ -21,9 +21,9 @@ fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else {
         return;
     };
-    if let Ok(only) = ConfigOnly::from_json(text) {
-        if let Ok(cfg) = StylosConfig::resolve(released(), &only) {
-            let _ = cfg.flops(2, 56, 56);
-        }
+    if let Ok(only) = ConfigOnly::from_json(text)
+        && let Ok(cfg) = StylosConfig::resolve(released(), &only)
+    {
+        let _ = cfg.flops(2, 56, 56);
     }
 });

@@ -71,7 +71,7 @@ impl StyleImages {
 
 /// The style networks a run loads, with what they make of the chosen style.
 enum StyleNetworks {
-    Image(StylePredictor, StyleTransformer, StyleEmbedding),
+    Image(Box<(StylePredictor, StyleTransformer, StyleEmbedding)>),
     Builtin(MultiStyle26, StyleMix),
 }
 
@@ -170,7 +170,7 @@ fn produce(args: &Args, images: StyleImages, dir: &Path) -> Result<()> {
                 )?;
                 e = e.with_strength(&predictor.embed(&ctx, &own)?, args.strength)?;
             }
-            StyleNetworks::Image(predictor, transformer, e)
+            StyleNetworks::Image(Box::new((predictor, transformer, e)))
         } else {
             let mut mix = StyleMix::single(args.builtin() as usize)?;
             if let Some(Blend::Builtin(j)) = args.blend() {
@@ -180,7 +180,7 @@ fn produce(args: &Args, images: StyleImages, dir: &Path) -> Result<()> {
         })
     })?;
     let (style, predictor_for_losses) = match &networks {
-        StyleNetworks::Image(p, t, e) => (Style::Embedding(t, e.clone()), Some(p)),
+        StyleNetworks::Image(n) => (Style::Embedding(&n.1, n.2.clone()), Some(&n.0)),
         StyleNetworks::Builtin(m, mix) => (Style::Builtin(m, mix.clone()), None),
     };
     let style_image = images.style.as_ref();

@@ -156,8 +156,8 @@ pub fn load_bytes(path: &Path, bytes: &[u8], folder: &Path) -> Result<MeshScene>
     check_glb_header(bytes).map_err(bad)?;
     let invalid = |e: gltf::Error| bad(format!("not a valid glTF file ({e})"));
     let raw = gltf::Gltf::from_slice_without_validation(bytes).map_err(invalid)?;
-    // gltf-json 1.4's validation indexes the POSITION accessor before checking it exists.
-    check_position_accessors(raw.document.as_json()).map_err(bad)?;
+    // gltf 1.4 panics on a few references it does not check (found by fuzzing).
+    check_references_gltf_trusts(raw.document.as_json()).map_err(bad)?;
     let gltf = gltf::Gltf {
         document: gltf::Document::from_json(raw.document.into_json()).map_err(invalid)?,
         blob: raw.blob,
@@ -421,9 +421,10 @@ fn fetch(path: &Path, folder: &Path, uri: &str) -> Result<Vec<u8>> {
     }
 }
 
-/// Every primitive's POSITION names an existing accessor (found by fuzzing: the `gltf` crate
-/// panics on one that does not).
-fn check_position_accessors(root: &gltf::json::Root) -> std::result::Result<(), String> {
+/// What the `gltf` crate's accessors take for granted, checked before its validation runs: every
+/// primitive attribute names an existing accessor (its validation indexes POSITION's unchecked),
+/// and every image has a source it can name.
+fn check_references_gltf_trusts(root: &gltf::json::Root) -> std::result::Result<(), String> {
     for (m, mesh) in root.meshes.iter().enumerate() {
         for (p, prim) in mesh.primitives.iter().enumerate() {
             for (semantic, index) in &prim.attributes {
@@ -435,6 +436,21 @@ fn check_position_accessors(root: &gltf::json::Root) -> std::result::Result<(), 
                     ));
                 }
             }
+        }
+    }
+    // `Image::source` unwraps a missing mimeType or uri (found by fuzzing).
+    for (i, image) in root.images.iter().enumerate() {
+        match (&image.buffer_view, &image.uri, &image.mime_type) {
+            (Some(view), _, Some(_)) if view.value() < root.buffer_views.len() => {}
+            (Some(_), _, None) => return Err(format!("image {i}: a bufferView with no mimeType")),
+            (Some(view), _, _) => {
+                return Err(format!(
+                    "image {i}: buffer view {} does not exist",
+                    view.value()
+                ));
+            }
+            (None, Some(_), _) => {}
+            (None, None, _) => return Err(format!("image {i}: neither a uri nor a bufferView")),
         }
     }
     Ok(())

@@ -11,6 +11,9 @@ use crate::{ContentView, Result, Rgb8, SceneError};
 /// The network's input side and patch size.
 pub const SIDE: u32 = 448;
 pub const PATCH: u32 = 14;
+/// Photos whose long side is more than this many times the short one are refused (a capture's
+/// photos are at most panoramas, 2:1).
+pub const MAX_ASPECT: u64 = 16;
 /// Photo files larger than this are refused before they are read.
 pub const MAX_FILE_BYTES: u64 = 1 << 30;
 
@@ -69,6 +72,13 @@ pub enum Fit {
 pub fn fit(img: &Rgb8, fit: Fit) -> Result<Rgb8> {
     let src = image::RgbImage::from_raw(img.width, img.height, img.data.clone())
         .ok_or_else(|| SceneError::Input("image size and data disagree".into()))?;
+    let (long, short) = (img.width.max(img.height), img.width.min(img.height));
+    if long as u64 > MAX_ASPECT * short as u64 {
+        return Err(SceneError::Input(format!(
+            "a {}×{} photo is too elongated to be sized for the network (at most {MAX_ASPECT}:1)",
+            img.width, img.height
+        )));
+    }
     let resize = |w: u32, h: u32| {
         if w as u64 * h as u64 > stylos_fs::MAX_IMAGE_PIXELS {
             return Err(SceneError::Input(format!(
