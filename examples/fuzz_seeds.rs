@@ -3,6 +3,7 @@
 use std::path::Path;
 
 use anyhow::Result;
+use stylos::scene::photos::exif;
 use stylos::scene::{Rgb8, rgbd};
 use stylos::splat::camera::{Camera, Intrinsics};
 use stylos::splat::scene::GaussianScene;
@@ -101,7 +102,11 @@ fn main() -> Result<()> {
         )?,
     )?;
     let jpeg = encode(&to_dynamic(&rgb), image::ImageFormat::Jpeg)?;
-    put("image", "exif6.jpg", &with_exif_orientation(&jpeg, 6))?;
+    put(
+        "image",
+        "exif6.jpg",
+        &exif::with_exif(&jpeg, &exif::orientation_tiff(6)),
+    )?;
     put(
         "image",
         "anim.gif",
@@ -158,27 +163,6 @@ fn encode(img: &image::DynamicImage, format: image::ImageFormat) -> Result<Vec<u
     let mut out = std::io::Cursor::new(Vec::new());
     img.write_to(&mut out, format)?;
     Ok(out.into_inner())
-}
-
-/// `jpeg` with an APP1 EXIF block holding one Orientation entry.
-fn with_exif_orientation(jpeg: &[u8], orientation: u16) -> Vec<u8> {
-    let mut tiff = b"II*\0".to_vec();
-    tiff.extend(8u32.to_le_bytes());
-    tiff.extend(1u16.to_le_bytes());
-    tiff.extend(0x0112u16.to_le_bytes());
-    tiff.extend(3u16.to_le_bytes());
-    tiff.extend(1u32.to_le_bytes());
-    tiff.extend(orientation.to_le_bytes());
-    tiff.extend([0, 0]);
-    tiff.extend(0u32.to_le_bytes());
-    let mut app1 = b"Exif\0\0".to_vec();
-    app1.extend(tiff);
-    let mut out = jpeg[..2].to_vec();
-    out.extend([0xFF, 0xE1]);
-    out.extend(((app1.len() + 2) as u16).to_be_bytes());
-    out.extend(app1);
-    out.extend(&jpeg[2..]);
-    out
 }
 
 /// Three Gaussians with SH degree 1.

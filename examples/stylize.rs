@@ -14,6 +14,8 @@ use stylos::scene::Rgb8;
 const MAX_SIDE: u32 = 384;
 
 fn main() -> Result<()> {
+    // Ctrl-C leaves no half-written sheet behind.
+    stylos::fs::interrupt::install();
     let args: Vec<String> = std::env::args().skip(1).collect();
     let [content, output, styles @ ..] = args.as_slice() else {
         bail!("usage: stylize <content image> <out.png> <style image>...");

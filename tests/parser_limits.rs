@@ -342,13 +342,7 @@ fn photos_with_broken_exif_blocks_still_load_or_fail_in_one_line() {
         b"",
         b"II*\0\x08\0\0\0\xff\xff",
     ] {
-        let mut app1 = b"Exif\0\0".to_vec();
-        app1.extend(tiff);
-        let mut out = jpeg[..2].to_vec();
-        out.extend([0xFF, 0xE1]);
-        out.extend(((app1.len() + 2) as u16).to_be_bytes());
-        out.extend(app1);
-        out.extend(&jpeg[2..]);
+        let out = photos::exif::with_exif(&jpeg, tiff);
         match photos::decode(Path::new("broken-exif.jpg"), &out) {
             Ok(photo) => assert_eq!((photo.width, photo.height), (40, 30)),
             Err(e) => {

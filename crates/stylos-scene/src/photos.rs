@@ -8,6 +8,8 @@ use image::imageops::FilterType;
 
 use crate::{ContentView, Result, Rgb8, SceneError};
 
+pub mod exif;
+
 /// The network's input side and patch size.
 pub const SIDE: u32 = 448;
 pub const PATCH: u32 = 14;
@@ -191,24 +193,7 @@ mod tests {
             image::ImageFormat::Jpeg,
         )
         .unwrap();
-        // TIFF header (little endian), one IFD entry: 0x0112 Orientation, SHORT, count 1.
-        let mut tiff = b"II*\0".to_vec();
-        tiff.extend(8u32.to_le_bytes());
-        tiff.extend(1u16.to_le_bytes());
-        tiff.extend(0x0112u16.to_le_bytes());
-        tiff.extend(3u16.to_le_bytes());
-        tiff.extend(1u32.to_le_bytes());
-        tiff.extend(orientation.to_le_bytes());
-        tiff.extend([0, 0]);
-        tiff.extend(0u32.to_le_bytes());
-        let mut app1 = b"Exif\0\0".to_vec();
-        app1.extend(tiff);
-        let mut out = jpeg[..2].to_vec();
-        out.extend([0xFF, 0xE1]);
-        out.extend(((app1.len() + 2) as u16).to_be_bytes());
-        out.extend(app1);
-        out.extend(&jpeg[2..]);
-        out
+        super::exif::with_exif(&jpeg, &super::exif::orientation_tiff(orientation))
     }
 
     #[test]
