@@ -2,7 +2,7 @@ use std::path::PathBuf;
 
 use thiserror::Error;
 
-/// Why a file or folder was not written. Every message names the path.
+/// Why a file or folder was not written (or a file not read). Every message names the path.
 #[derive(Debug, Error)]
 pub enum FsError {
     /// A target that could hold the user's own files (`.`, `..`, `/`, the home folder, ...).
@@ -20,6 +20,9 @@ pub enum FsError {
         #[source]
         source: std::io::Error,
     },
+    /// A file over the size its reader accepts.
+    #[error("{path}: {len} bytes, over the limit of {cap}")]
+    TooLarge { path: PathBuf, len: u64, cap: u64 },
     #[error("{path}: {source}")]
     Io {
         path: PathBuf,

@@ -10,8 +10,9 @@
 //! - [`interrupt`]: every temporary path made here is registered while it exists; after
 //!   [`interrupt::install`] a Ctrl-C (SIGINT, SIGTERM, SIGHUP) removes them and exits with 130.
 //! - [`decode_image`]: images decoded under a pixel cap read from the header, for every reader of
-//!   images in the workspace.
+//!   images in the workspace; [`read_capped`]: whole files read under a size cap.
 mod atomic;
+mod capped_read;
 mod error;
 mod image_input;
 pub mod interrupt;
@@ -20,6 +21,7 @@ mod output_folder;
 mod target;
 
 pub use atomic::{write_atomic, write_atomic_with};
+pub use capped_read::read_capped;
 pub use error::{FsError, Result};
 pub use image_input::{
     ImageInputError, MAX_IMAGE_PIXELS, MAX_IMAGE_SIDE, decode_image, decode_image_within,

@@ -35,7 +35,7 @@ struct Entry {
 /// Reads named cameras; every camera is checked to be a finite rigid transform with positive
 /// focal lengths.
 pub fn read(path: &Path) -> Result<Vec<(String, Camera)>> {
-    parse(path, &crate::read_capped(path, MAX_FILE_BYTES)?)
+    parse(path, &stylos_fs::read_capped(path, MAX_FILE_BYTES)?)
 }
 
 /// `cameras.json` files larger than this are refused before they are read.

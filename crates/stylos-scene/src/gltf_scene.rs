@@ -145,7 +145,7 @@ impl MeshScene {
 
 /// Loads a `.gltf` or `.glb` file.
 pub fn load(path: &Path) -> Result<MeshScene> {
-    let bytes = crate::read_capped(path, MAX_FILE_BYTES)?;
+    let bytes = stylos_fs::read_capped(path, MAX_FILE_BYTES)?;
     let folder = path.parent().unwrap_or(Path::new("."));
     load_bytes(path, &bytes, folder)
 }
@@ -414,7 +414,7 @@ fn fetch(path: &Path, folder: &Path, uri: &str) -> Result<Vec<u8>> {
     let (real, base) = (file.canonicalize(), folder.canonicalize());
     match (real, base) {
         (Ok(real), Ok(base)) if real.starts_with(&base) => {
-            crate::read_capped(&real, MAX_FILE_BYTES).map_err(|e| bad(format!("`{uri}`: {e}")))
+            stylos_fs::read_capped(&real, MAX_FILE_BYTES).map_err(|e| bad(format!("`{uri}`: {e}")))
         }
         (Ok(_), Ok(_)) => Err(bad(format!("URI `{uri}` leads outside the model's folder"))),
         (Err(e), _) | (_, Err(e)) => Err(bad(format!("`{uri}`: {e}"))),
@@ -462,12 +462,10 @@ fn check_glb_header(bytes: &[u8]) -> std::result::Result<(), String> {
     if !bytes.starts_with(b"glTF") {
         return Ok(());
     }
-    let field = |i: usize| {
-        bytes
-            .get(i..i + 4)
-            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-    };
-    match field(8) {
+    let length = bytes
+        .get(8..12)
+        .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]));
+    match length {
         Some(length) if length >= 12 => Ok(()),
         Some(length) => Err(format!("a GLB header with length {length} (at least 12)")),
         None => Err("a GLB file shorter than its 12-byte header".into()),

@@ -23,21 +23,3 @@ pub use error::SceneError;
 pub use view::{ContentView, Rgb8};
 
 pub type Result<T, E = SceneError> = std::result::Result<T, E>;
-
-/// Reads a whole file, refusing one larger than `cap` bytes before reading it.
-pub(crate) fn read_capped(path: &std::path::Path, cap: u64) -> Result<Vec<u8>> {
-    use std::io::Read;
-    let file = std::fs::File::open(path).map_err(|e| SceneError::io(path, e))?;
-    let len = file.metadata().map_err(|e| SceneError::io(path, e))?.len();
-    if len > cap {
-        return Err(SceneError::format(
-            path,
-            format!("{len} bytes, over the limit of {cap}"),
-        ));
-    }
-    let mut bytes = Vec::with_capacity(len as usize);
-    file.take(cap)
-        .read_to_end(&mut bytes)
-        .map_err(|e| SceneError::io(path, e))?;
-    Ok(bytes)
-}

@@ -21,7 +21,7 @@ pub const MAX_FILE_BYTES: u64 = 1 << 30;
 
 /// Loads one photo upright (EXIF orientation applied) as 8-bit RGB.
 pub fn load(path: &Path) -> Result<Rgb8> {
-    decode(path, &crate::read_capped(path, MAX_FILE_BYTES)?)
+    decode(path, &stylos_fs::read_capped(path, MAX_FILE_BYTES)?)
 }
 
 /// Decodes one photo's bytes upright (EXIF orientation applied) as 8-bit RGB; images over
@@ -92,7 +92,6 @@ pub fn fit(img: &Rgb8, fit: Fit) -> Result<Rgb8> {
     };
     let out = match fit {
         Fit::Square => {
-            let short = img.width.min(img.height);
             // The long side as the original code computes it: int(long · 448 / short).
             let scale =
                 |v: u32| ((v as u64 * SIDE as u64) / short as u64).min(u32::MAX as u64) as u32;

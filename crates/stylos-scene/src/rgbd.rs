@@ -122,7 +122,7 @@ fn write_into(dir: &Path, views: &[ContentView]) -> Result<()> {
 /// Reads an 8-bit RGB image (PNG or JPEG; other bit depths are converted), under the pixel cap
 /// of [`stylos_fs::decode_image`].
 pub fn read_rgb(path: &Path) -> Result<Rgb8> {
-    read_rgb_bytes(path, &crate::read_capped(path, MAX_FILE_BYTES)?)
+    read_rgb_bytes(path, &stylos_fs::read_capped(path, MAX_FILE_BYTES)?)
 }
 
 /// [`read_rgb`] of bytes read elsewhere; `path` names the image in messages.
@@ -146,7 +146,7 @@ pub fn write_rgb(path: &Path, rgb: &Rgb8) -> Result<()> {
 /// Reads the `Z` channel of an EXR file (f32, f16 or u32 samples) as (width, height, values).
 /// Non-finite or negative depths are errors.
 pub fn read_depth(path: &Path) -> Result<(u32, u32, Vec<f32>)> {
-    read_depth_bytes(path, &crate::read_capped(path, MAX_FILE_BYTES)?)
+    read_depth_bytes(path, &stylos_fs::read_capped(path, MAX_FILE_BYTES)?)
 }
 
 /// [`read_depth`] of bytes read elsewhere; `path` names the file in messages. Every layer's size
@@ -158,21 +158,17 @@ pub fn read_depth_bytes(path: &Path, bytes: &[u8]) -> Result<(u32, u32, Vec<f32>
         .map_err(unreadable)?;
     for header in meta.headers.iter() {
         let (w, h) = (header.layer_size.width(), header.layer_size.height());
-        let samples = (w as u64)
-            .saturating_mul(h as u64)
-            .saturating_mul(header.channels.list.len() as u64);
+        let pixels = w.saturating_mul(h);
+        let samples = (pixels as u64).saturating_mul(header.channels.list.len() as u64);
         // Every chunk holds at least one pixel: a larger chunk count is a corrupt header (and
         // the reader would allocate an offset table of that many entries).
-        let chunks_ok = header.chunk_count <= w.saturating_mul(h);
+        let chunks_ok = header.chunk_count <= pixels;
         // The reader reserves one block's uncompressed size per chunk it reads: tiles declared
         // far larger than the image (found by fuzzing: 1.9 GB for a 748-byte file) are refused.
-        let layer_bytes = w
-            .saturating_mul(h)
-            .saturating_mul(header.channels.bytes_per_pixel);
+        let layer_bytes = pixels.saturating_mul(header.channels.bytes_per_pixel);
         let blocks_ok = header.max_block_byte_size() <= layer_bytes.max(1 << 20);
-        if w == 0
-            || h == 0
-            || w.saturating_mul(h) > MAX_PIXELS
+        if pixels == 0
+            || pixels > MAX_PIXELS
             || samples > 4 * MAX_PIXELS as u64
             || !chunks_ok
             || !blocks_ok

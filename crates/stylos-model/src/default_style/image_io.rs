@@ -28,15 +28,7 @@ impl RgbImage {
             path: path.to_path_buf(),
             problem,
         };
-        let len = std::fs::metadata(path)
-            .map_err(|e| err(e.to_string()))?
-            .len();
-        if len > MAX_FILE_BYTES {
-            return Err(err(format!(
-                "{len} bytes, over the limit of {MAX_FILE_BYTES}"
-            )));
-        }
-        let bytes = std::fs::read(path).map_err(|e| err(e.to_string()))?;
+        let bytes = stylos_fs::read_capped(path, MAX_FILE_BYTES)?;
         Self::decode(&bytes).map_err(|e| match e {
             StyleError::Input(problem) => err(problem),
             other => other,

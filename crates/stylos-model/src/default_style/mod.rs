@@ -54,6 +54,9 @@ pub enum StyleError {
     Gpu(#[from] GpuError),
     #[error("{path}: {problem}")]
     Image { path: PathBuf, problem: String },
+    /// A file that could not be read, or is over its size cap.
+    #[error(transparent)]
+    File(#[from] stylos_fs::FsError),
     #[error("{0}")]
     Input(String),
 }
